@@ -1,0 +1,86 @@
+"""The ``flotsim`` command line.
+
+Verbs: ``run``, ``cases``, ``validate``, ``bench``, ``plot``, ``animate``, ``track``,
+``compare``.  Every verb is a small function that parses its arguments and calls the Python
+API; user mistakes (:class:`flotsim.errors.UserError`) become one ``error:`` line on stderr
+and exit code 2, numerical blow-ups exit code 3.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+
+from flotsim.errors import BlowUpError, UserError
+
+#: functions ``(subparsers) -> None`` that add verbs; each verb sets ``func(args) -> int``.
+_REGISTRARS: list[Callable[[argparse._SubParsersAction], None]] = []
+
+
+def registrar(fn: Callable[[argparse._SubParsersAction], None]):
+    """Register a function that adds sub-commands to the parser."""
+    _REGISTRARS.append(fn)
+    return fn
+
+
+class _Parser(argparse.ArgumentParser):
+    """Argument parser whose usage errors follow the ``error:`` / exit 2 convention."""
+
+    def error(self, message: str):  # noqa: D401 - argparse API
+        self.print_usage(sys.stderr)
+        sys.stderr.write(f"error: {message}\n")
+        raise SystemExit(2)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Build the full ``flotsim`` argument parser."""
+    parser = _Parser(prog="flotsim", description=__doc__.splitlines()[0])
+    from flotsim import __version__
+
+    parser.add_argument("--version", action="version", version=f"flotsim {__version__}")
+    sub = parser.add_subparsers(dest="verb", parser_class=_Parser)
+    _load_registrars()
+    for reg in _REGISTRARS:
+        reg(sub)
+    return parser
+
+
+def _load_registrars() -> None:
+    """Import the modules whose verbs self-register (idempotent)."""
+    import importlib
+
+    for mod in ("flotsim.commands", "flotsim.video.cli"):
+        try:
+            importlib.import_module(mod)
+        except ModuleNotFoundError as exc:  # a module not written yet, never a dependency
+            if exc.name != mod:
+                raise
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the console script; returns the process exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "func", None) is None:
+        if args.verb is None:
+            # plain `flotsim`: show help
+            parser.print_help()
+            return 0
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except UserError as exc:
+        sys.stderr.write(f"error: {exc}\n")
+        return 2
+    except BlowUpError as exc:
+        sys.stderr.write(f"error: simulation blew up: {exc}\n")
+        return 3
+    except KeyboardInterrupt:
+        sys.stderr.write("error: interrupted\n")
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
