@@ -1,0 +1,569 @@
+"""Compiled kernels of the shallow-water solver.
+
+Godunov-type finite volumes on a uniform Cartesian grid for the pre-balanced shallow-water
+equations of Liang & Borthwick (2009)::
+
+    d/dt [eta, qx, qy] + d/dx [qx, u qx + g (eta^2 - 2 eta z) / 2, u qy]
+                       + d/dy [qy, v qx, v qy + g (eta^2 - 2 eta z) / 2]
+        = [0, -g eta dz/dx - tau_x / rho + S_px, -g eta dz/dy - tau_y / rho + S_py]
+
+with ``eta`` the water level (m), ``q = h (u, v)`` the unit discharge (m^2/s), ``z`` the bed
+(m) and ``h = eta - z`` the depth.  Second order in space and time by the MUSCL-Hancock
+method (limited linear reconstruction of ``eta, h, u, v``; a half-step predictor with the
+physical fluxes at the cell's own faces; HLL fluxes at faces from the predicted states).
+Wet/dry fronts and emerged bed are handled by the non-negative face reconstruction of
+Liang (2010): ``z_f = max(z_L, z_R)``, ``h* = max(0, eta - z_f)`` and the local bed lowering
+``dz = max(0, z_f - min(eta_L, eta_R))``; the bed-slope source ``-g eta_bar dz_f/dx`` uses
+the same face values, so that a lake at rest stays at rest to round-off, also where the bed
+emerges.  Bed friction (Manning) is point-implicit and never reverses the flow.
+
+All arrays are padded with one ghost cell on each side, shape ``(ny + 2, nx + 2)``, indexed
+``[j, i]`` (row ``j`` along y, column ``i`` along x); the interior is ``[1:-1, 1:-1]``.
+``kind`` marks each cell: 0 fluid, 1 solid wall (domain wall ghost or structure),
+2 transmissive ghost (open boundary), 3 prescribed ghost (level or discharge boundary, whose
+``h, u, v`` the caller sets before each step).
+
+Face arrays (x faces ``[j, i]`` = the face on the west side of cell ``i``; y faces ``[j, i]``
+= the face on the south side of cell ``j``) have the same padded shape.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import get_num_threads, njit, prange
+
+FLUID = 0
+SOLID = 1
+TRANSMISSIVE = 2
+PRESCRIBED = 3
+
+LIMITERS = {"minmod": 0, "vanleer": 1, "van_leer": 1, "mc": 2, "superbee": 3, "none": 4}
+RIEMANN_SOLVERS = {"hll": 0, "hllc": 1}
+
+
+@njit(cache=True, inline="always")
+def limited_difference(back: float, forward: float, limiter: int) -> float:
+    """Slope-limited undivided difference from the backward and forward differences.
+
+    ``limiter``: 0 minmod, 1 van Leer, 2 monotonised central (MC), 3 superbee, 4 none
+    (first order, zero slope).
+    """
+    if back * forward <= 0.0 or limiter == 4:
+        return 0.0
+    a = abs(back)
+    b = abs(forward)
+    s = 1.0 if back > 0.0 else -1.0
+    if limiter == 0:
+        return s * min(a, b)
+    if limiter == 1:
+        return 2.0 * back * forward / (back + forward)
+    if limiter == 2:
+        return s * min(0.5 * (a + b), 2.0 * a, 2.0 * b)
+    return s * max(min(2.0 * a, b), min(a, 2.0 * b))
+
+
+@njit(cache=True, inline="always")
+def hll_face_flux(h_l, eta_l, un_l, ut_l, z_l, h_r, eta_r, un_r, ut_r, z_r, g, tangential):
+    """Pre-balanced HLL flux across one face, in the face's normal/tangential frame.
+
+    Inputs are the reconstructed depth ``h`` (m), level ``eta`` (m), normal and tangential
+    velocities (m/s) and bed ``z`` (m) on the left and right of the face.  The states are first
+    made non-negative and well balanced (Liang 2010), then the HLL flux is taken, with the
+    tangential momentum either by HLL (``tangential=0``) or upwinded by the mass flux
+    (``tangential=1``, the HLLC contact wave).
+
+    Returns
+    -------
+    f_mass, f_normal, f_tangential : float
+        Fluxes of ``eta`` (m^2/s), normal and tangential momentum (m^3/s^2), pre-balanced
+        (the pressure term is ``g (eta*^2 - 2 eta* z_f) / 2``).
+    eta_ls, eta_rs, z_f : float
+        The reconstructed levels on both sides and the face bed, used by the bed-slope source.
+    """
+    z_f = max(z_l, z_r)
+    hs_l = max(0.0, eta_l - z_f)
+    hs_r = max(0.0, eta_r - z_f)
+    dz = max(0.0, z_f - min(eta_l, eta_r))
+    z_f -= dz
+    eta_ls = hs_l + z_f
+    eta_rs = hs_r + z_f
+    if hs_l <= 0.0 and hs_r <= 0.0:
+        return 0.0, 0.5 * g * (eta_ls * eta_ls - 2.0 * eta_ls * z_f), 0.0, eta_ls, eta_rs, z_f
+    c_l = math.sqrt(g * hs_l)
+    c_r = math.sqrt(g * hs_r)
+    if hs_l <= 0.0:
+        s_l = un_r - 2.0 * c_r
+        s_r = un_r + c_r
+    elif hs_r <= 0.0:
+        s_l = un_l - c_l
+        s_r = un_l + 2.0 * c_l
+    else:
+        u_star = 0.5 * (un_l + un_r) + c_l - c_r
+        c_star = 0.5 * (c_l + c_r) + 0.25 * (un_l - un_r)
+        s_l = min(un_l - c_l, u_star - c_star)
+        s_r = max(un_r + c_r, u_star + c_star)
+    qn_l = un_l * hs_l
+    qn_r = un_r * hs_r
+    qt_l = ut_l * hs_l
+    qt_r = ut_r * hs_r
+    p_l = 0.5 * g * (eta_ls * eta_ls - 2.0 * eta_ls * z_f)
+    p_r = 0.5 * g * (eta_rs * eta_rs - 2.0 * eta_rs * z_f)
+    if s_l >= 0.0:
+        f0 = qn_l
+        f1 = un_l * qn_l + p_l
+        f2 = un_l * qt_l
+    elif s_r <= 0.0:
+        f0 = qn_r
+        f1 = un_r * qn_r + p_r
+        f2 = un_r * qt_r
+    else:
+        inv = 1.0 / (s_r - s_l)
+        f0 = (s_r * qn_l - s_l * qn_r + s_l * s_r * (eta_rs - eta_ls)) * inv
+        f1 = (s_r * (un_l * qn_l + p_l) - s_l * (un_r * qn_r + p_r)
+              + s_l * s_r * (qn_r - qn_l)) * inv
+        if tangential == 1:
+            f2 = f0 * (ut_l if f0 >= 0.0 else ut_r)
+        else:
+            f2 = (s_r * un_l * qt_l - s_l * un_r * qt_r + s_l * s_r * (qt_r - qt_l)) * inv
+    return f0, f1, f2, eta_ls, eta_rs, z_f
+
+
+@njit(cache=True, inline="always")
+def wall_momentum_flux(h, un, g):
+    """Normal momentum flux (m^3/s^2) of the HLL solution against a reflecting wall.
+
+    The wall problem is ``(h, un) | (h, -un)``; its HLL speeds are ``-s, s`` with
+    ``s = max(c - un, c + un / 2)``, so the mass flux vanishes exactly and the momentum flux
+    is ``h un^2 + g h^2 / 2 + s h un`` (h-form, no bed term).  Times the water density this is
+    the pressure force per unit length of wall (N/m), impact included.
+    """
+    if h <= 0.0:
+        return 0.0
+    c = math.sqrt(g * h)
+    s = max(c - un, c + 0.5 * un)
+    return h * un * un + 0.5 * g * h * h + s * h * un
+
+
+@njit(cache=True, inline="always")
+def _velocity(q, h, h_dry):
+    return q / h if h > h_dry else 0.0
+
+
+@njit(cache=True, parallel=True)
+def predictor(eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter, two_d,
+              h_half, u_half, v_half, sx_h, sx_z, sx_u, sx_v, sy_h, sy_z, sy_u, sy_v):
+    """MUSCL-Hancock step 1: limited slopes and the half-step predictor.
+
+    Parameters
+    ----------
+    eta, qx, qy : (ny+2, nx+2) float64
+        Level (m) and unit discharges (m^2/s) at time n (ghost values of prescribed
+        boundaries set by the caller).
+    z : (ny+2, nx+2) float64
+        Bed elevation at cell centres (m).
+    kind : (ny+2, nx+2) int8
+        Cell kind (see module docstring).
+    dt, dx, dy, g, h_dry : float
+        Time step (s), cell sizes (m), gravity (m/s^2), dry threshold (m).
+    limiter : int
+        Slope limiter code (:data:`LIMITERS`).
+    two_d : bool
+        False for a one-dimensional run (ny = 1, no y fluxes).
+
+    Returns (in place)
+    ------------------
+    h_half, u_half, v_half : (ny+2, nx+2)
+        Depth (m) and velocities (m/s) at t + dt/2 (ghosts: copies of time n).
+    sx_*, sy_* : (ny+2, nx+2)
+        Half undivided differences (face value = centre +- slope) of h, z, u, v in x and y.
+    """
+    ny2, nx2 = eta.shape
+    for j in prange(ny2):
+        for i in range(nx2):
+            h = max(eta[j, i] - z[j, i], 0.0)
+            u = _velocity(qx[j, i], h, h_dry)
+            v = _velocity(qy[j, i], h, h_dry)
+            sx_h[j, i] = 0.0
+            sx_z[j, i] = 0.0
+            sx_u[j, i] = 0.0
+            sx_v[j, i] = 0.0
+            sy_h[j, i] = 0.0
+            sy_z[j, i] = 0.0
+            sy_u[j, i] = 0.0
+            sy_v[j, i] = 0.0
+            h_half[j, i] = h
+            u_half[j, i] = u
+            v_half[j, i] = v
+            if kind[j, i] != FLUID or h <= h_dry:
+                continue
+            # slopes in x: only between wet fluid neighbours
+            hw = eta[j, i - 1] - z[j, i - 1]
+            he = eta[j, i + 1] - z[j, i + 1]
+            if (kind[j, i - 1] == FLUID and kind[j, i + 1] == FLUID
+                    and hw > h_dry and he > h_dry):
+                dh = limited_difference(h - hw, he - h, limiter)
+                de = limited_difference(eta[j, i] - eta[j, i - 1], eta[j, i + 1] - eta[j, i],
+                                        limiter)
+                uw = qx[j, i - 1] / hw
+                ue = qx[j, i + 1] / he
+                vw = qy[j, i - 1] / hw
+                ve = qy[j, i + 1] / he
+                sx_h[j, i] = 0.5 * dh
+                sx_z[j, i] = 0.5 * (de - dh)
+                sx_u[j, i] = 0.5 * limited_difference(u - uw, ue - u, limiter)
+                sx_v[j, i] = 0.5 * limited_difference(v - vw, ve - v, limiter)
+            if two_d:
+                hs = eta[j - 1, i] - z[j - 1, i]
+                hn = eta[j + 1, i] - z[j + 1, i]
+                if (kind[j - 1, i] == FLUID and kind[j + 1, i] == FLUID
+                        and hs > h_dry and hn > h_dry):
+                    dh = limited_difference(h - hs, hn - h, limiter)
+                    de = limited_difference(eta[j, i] - eta[j - 1, i],
+                                            eta[j + 1, i] - eta[j, i], limiter)
+                    us = qx[j - 1, i] / hs
+                    un = qx[j + 1, i] / hn
+                    vs = qy[j - 1, i] / hs
+                    vn = qy[j + 1, i] / hn
+                    sy_h[j, i] = 0.5 * dh
+                    sy_z[j, i] = 0.5 * (de - dh)
+                    sy_u[j, i] = 0.5 * limited_difference(u - us, un - u, limiter)
+                    sy_v[j, i] = 0.5 * limited_difference(v - vs, vn - v, limiter)
+            # half-step predictor with the physical fluxes at the cell's own faces
+            zc = z[j, i]
+            h_e = h + sx_h[j, i]
+            h_w = h - sx_h[j, i]
+            z_e = zc + sx_z[j, i]
+            z_w = zc - sx_z[j, i]
+            e_e = h_e + z_e
+            e_w = h_w + z_w
+            u_e = u + sx_u[j, i]
+            u_w = u - sx_u[j, i]
+            v_e = v + sx_v[j, i]
+            v_w = v - sx_v[j, i]
+            d_eta = (h_e * u_e - h_w * u_w) / dx
+            d_qx = (h_e * u_e * u_e + 0.5 * g * (e_e * e_e - 2.0 * e_e * z_e)
+                    - h_w * u_w * u_w - 0.5 * g * (e_w * e_w - 2.0 * e_w * z_w)) / dx
+            d_qx += g * 0.5 * (e_e + e_w) * (z_e - z_w) / dx
+            d_qy = (h_e * u_e * v_e - h_w * u_w * v_w) / dx
+            if two_d:
+                h_n = h + sy_h[j, i]
+                h_s = h - sy_h[j, i]
+                z_n = zc + sy_z[j, i]
+                z_s = zc - sy_z[j, i]
+                e_n = h_n + z_n
+                e_s = h_s + z_s
+                u_n = u + sy_u[j, i]
+                u_s = u - sy_u[j, i]
+                v_n = v + sy_v[j, i]
+                v_s = v - sy_v[j, i]
+                d_eta += (h_n * v_n - h_s * v_s) / dy
+                d_qx += (h_n * v_n * u_n - h_s * v_s * u_s) / dy
+                d_qy += (h_n * v_n * v_n + 0.5 * g * (e_n * e_n - 2.0 * e_n * z_n)
+                         - h_s * v_s * v_s - 0.5 * g * (e_s * e_s - 2.0 * e_s * z_s)) / dy
+                d_qy += g * 0.5 * (e_n + e_s) * (z_n - z_s) / dy
+            hh = h - 0.5 * dt * d_eta
+            if hh > h_dry:
+                h_half[j, i] = hh
+                u_half[j, i] = (qx[j, i] - 0.5 * dt * d_qx) / hh
+                v_half[j, i] = (qy[j, i] - 0.5 * dt * d_qy) / hh
+            else:
+                h_half[j, i] = max(hh, 0.0)
+                u_half[j, i] = 0.0
+                v_half[j, i] = 0.0
+
+
+@njit(cache=True, inline="always")
+def _x_face(j, i, h_half, u_half, v_half, z, kind, sx_h, sx_z, sx_u, sx_v, g, tangential,
+            viscosity, dx):
+    """Flux through the x face west of cell ``i`` in row ``j`` (between ``i-1`` and ``i``).
+
+    Returns ``(f0, f1, f2, eta_ls, eta_rs, z_f, wall_force_per_rho, outflow_sign)`` where
+    ``wall_force_per_rho`` (m^3/s^2) is the signed x force on a wall (divided by the water
+    density) and ``outflow_sign`` is +1 / -1 when this is an open-boundary face whose fluid
+    side is on the left / right (0 otherwise).
+    """
+    a = i - 1
+    ka = kind[j, a]
+    kb = kind[j, i]
+    h_l = max(0.0, h_half[j, a] + sx_h[j, a])
+    z_l = z[j, a] + sx_z[j, a]
+    u_l = u_half[j, a] + sx_u[j, a]
+    v_l = v_half[j, a] + sx_v[j, a]
+    h_r = max(0.0, h_half[j, i] - sx_h[j, i])
+    z_r = z[j, i] - sx_z[j, i]
+    u_r = u_half[j, i] - sx_u[j, i]
+    v_r = v_half[j, i] - sx_v[j, i]
+    if ka == FLUID and kb == FLUID:
+        f0, f1, f2, el, er, zf = hll_face_flux(h_l, h_l + z_l, u_l, v_l, z_l,
+                                               h_r, h_r + z_r, u_r, v_r, z_r, g, tangential)
+        if viscosity > 0.0:
+            hf = 0.5 * (h_half[j, a] + h_half[j, i])
+            f1 -= viscosity * hf * (u_half[j, i] - u_half[j, a]) / dx
+            f2 -= viscosity * hf * (v_half[j, i] - v_half[j, a]) / dx
+        return f0, f1, f2, el, er, zf, 0.0, 0.0
+    if ka == FLUID:
+        e_l = h_l + z_l
+        if kb == SOLID:
+            fm = wall_momentum_flux(h_l, u_l, g)
+            return 0.0, fm - 0.5 * g * z_l * z_l, 0.0, e_l, e_l, z_l, fm, 0.0
+        if kb == TRANSMISSIVE:
+            p = 0.5 * g * (e_l * e_l - 2.0 * e_l * z_l)
+            q = h_l * u_l
+            return q, u_l * q + p, u_l * h_l * v_l, e_l, e_l, z_l, 0.0, 1.0
+        f0, f1, f2, el, er, zf = hll_face_flux(h_l, e_l, u_l, v_l, z_l,
+                                               h_r, h_r + z_r, u_r, v_r, z_r, g, tangential)
+        return f0, f1, f2, el, er, zf, 0.0, 1.0
+    if kb == FLUID:
+        e_r = h_r + z_r
+        if ka == SOLID:
+            fm = wall_momentum_flux(h_r, -u_r, g)
+            return 0.0, fm - 0.5 * g * z_r * z_r, 0.0, e_r, e_r, z_r, -fm, 0.0
+        if ka == TRANSMISSIVE:
+            p = 0.5 * g * (e_r * e_r - 2.0 * e_r * z_r)
+            q = h_r * u_r
+            return q, u_r * q + p, u_r * h_r * v_r, e_r, e_r, z_r, 0.0, -1.0
+        f0, f1, f2, el, er, zf = hll_face_flux(h_l, h_l + z_l, u_l, v_l, z_l,
+                                               h_r, e_r, u_r, v_r, z_r, g, tangential)
+        return f0, f1, f2, el, er, zf, 0.0, -1.0
+    return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+
+
+@njit(cache=True, inline="always")
+def _y_face(j, i, h_half, u_half, v_half, z, kind, sy_h, sy_z, sy_u, sy_v, g, tangential,
+            viscosity, dy):
+    """Flux through the y face south of cell ``(j, i)``; see :func:`_x_face`.
+
+    Returns ``(g0, g1, g2, eta_ss, eta_ns, z_f, wall_force_per_rho, outflow_sign)`` with
+    ``g1`` the x-momentum and ``g2`` the y-momentum flux.
+    """
+    a = j - 1
+    ka = kind[a, i]
+    kb = kind[j, i]
+    h_l = max(0.0, h_half[a, i] + sy_h[a, i])
+    z_l = z[a, i] + sy_z[a, i]
+    u_l = u_half[a, i] + sy_u[a, i]
+    v_l = v_half[a, i] + sy_v[a, i]
+    h_r = max(0.0, h_half[j, i] - sy_h[j, i])
+    z_r = z[j, i] - sy_z[j, i]
+    u_r = u_half[j, i] - sy_u[j, i]
+    v_r = v_half[j, i] - sy_v[j, i]
+    if ka == FLUID and kb == FLUID:
+        f0, f2, f1, el, er, zf = hll_face_flux(h_l, h_l + z_l, v_l, u_l, z_l,
+                                               h_r, h_r + z_r, v_r, u_r, z_r, g, tangential)
+        if viscosity > 0.0:
+            hf = 0.5 * (h_half[a, i] + h_half[j, i])
+            f1 -= viscosity * hf * (u_half[j, i] - u_half[a, i]) / dy
+            f2 -= viscosity * hf * (v_half[j, i] - v_half[a, i]) / dy
+        return f0, f1, f2, el, er, zf, 0.0, 0.0
+    if ka == FLUID:
+        e_l = h_l + z_l
+        if kb == SOLID:
+            fm = wall_momentum_flux(h_l, v_l, g)
+            return 0.0, 0.0, fm - 0.5 * g * z_l * z_l, e_l, e_l, z_l, fm, 0.0
+        if kb == TRANSMISSIVE:
+            p = 0.5 * g * (e_l * e_l - 2.0 * e_l * z_l)
+            q = h_l * v_l
+            return q, v_l * h_l * u_l, v_l * q + p, e_l, e_l, z_l, 0.0, 1.0
+        f0, f2, f1, el, er, zf = hll_face_flux(h_l, e_l, v_l, u_l, z_l,
+                                               h_r, h_r + z_r, v_r, u_r, z_r, g, tangential)
+        return f0, f1, f2, el, er, zf, 0.0, 1.0
+    if kb == FLUID:
+        e_r = h_r + z_r
+        if ka == SOLID:
+            fm = wall_momentum_flux(h_r, -v_r, g)
+            return 0.0, 0.0, fm - 0.5 * g * z_r * z_r, e_r, e_r, z_r, -fm, 0.0
+        if ka == TRANSMISSIVE:
+            p = 0.5 * g * (e_r * e_r - 2.0 * e_r * z_r)
+            q = h_r * v_r
+            return q, v_r * h_r * u_r, v_r * q + p, e_r, e_r, z_r, 0.0, -1.0
+        f0, f2, f1, el, er, zf = hll_face_flux(h_l, h_l + z_l, v_l, u_l, z_l,
+                                               h_r, e_r, v_r, u_r, z_r, g, tangential)
+        return f0, f1, f2, el, er, zf, 0.0, -1.0
+    return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+
+
+@njit(cache=True)
+def _y_face_row(j, nx2, h_half, u_half, v_half, z, kind, sy_h, sy_z, sy_u, sy_v, g,
+                tangential, viscosity, dy, out, wall_y, write_wall):
+    """Fill ``out[0:6, :]`` with the fluxes and face data of the y faces south of row ``j``.
+
+    Returns the net volume flux (m^2/s per unit dx) leaving through open boundaries there.
+    """
+    outflow = 0.0
+    for i in range(1, nx2 - 1):
+        g0, g1, g2, es, en, zf, fw, osign = _y_face(j, i, h_half, u_half, v_half, z, kind,
+                                                    sy_h, sy_z, sy_u, sy_v, g, tangential,
+                                                    viscosity, dy)
+        out[0, i] = g0
+        out[1, i] = g1
+        out[2, i] = g2
+        out[3, i] = es
+        out[4, i] = en
+        out[5, i] = zf
+        if write_wall and (kind[j - 1, i] == SOLID or kind[j, i] == SOLID):
+            wall_y[j, i] = fw
+        outflow += osign * g0
+    return outflow
+
+
+@njit(cache=True, parallel=True)
+def corrector(eta, qx, qy, z, kind, h_half, u_half, v_half,
+              sx_h, sx_z, sx_u, sx_v, sy_h, sy_z, sy_u, sy_v,
+              source_x, source_y, dt, dx, dy, g, h_dry, manning, tangential, viscosity,
+              two_d, wall_x, wall_y, n_blocks, block_stats):
+    """MUSCL-Hancock step 2: HLL fluxes from the predicted states and the full update.
+
+    Updates ``eta, qx, qy`` in place (interior fluid cells), adds the bed-slope source, the
+    external momentum source ``source_x, source_y`` (m^2/s^2, i.e. force per unit area over
+    the water density) and implicit Manning friction, and keeps depths non-negative.
+
+    Rows are split into ``n_blocks`` blocks processed in parallel; each block computes the
+    y faces it needs once (the face row between two blocks twice), with no shared writes.
+
+    Parameters
+    ----------
+    wall_x, wall_y : (ny+2, nx+2) float64
+        Out: signed wall pressure force per unit face length over the water density (m^3/s^2)
+        at x / y faces touching solid cells (other entries untouched).
+    block_stats : (n_blocks, 6) float64
+        Out per block: max wave-speed/cell-size ratio (1/s), volume (m^3), open-boundary
+        outflow rate (m^3/s), volume added by depth clipping (m^3), number of non-finite
+        cells, flat index of the first non-finite cell (or -1).
+    """
+    ny2, nx2 = eta.shape
+    ny = ny2 - 2
+    rows_per_block = (ny + n_blocks - 1) // n_blocks
+    area = dx * dy
+    for b in prange(n_blocks):
+        j0 = 1 + b * rows_per_block
+        j1 = min(ny + 1, j0 + rows_per_block)
+        smax = 0.0
+        volume = 0.0
+        outflow = 0.0
+        clipped = 0.0
+        n_bad = 0.0
+        first_bad = -1.0
+        if j0 >= j1:
+            block_stats[b, 0] = 0.0
+            block_stats[b, 1] = 0.0
+            block_stats[b, 2] = 0.0
+            block_stats[b, 3] = 0.0
+            block_stats[b, 4] = 0.0
+            block_stats[b, 5] = -1.0
+            continue
+        south = np.zeros((6, nx2))
+        north = np.zeros((6, nx2))
+        fx = np.zeros((6, nx2))
+        if two_d:
+            outflow += dx * _y_face_row(j0, nx2, h_half, u_half, v_half, z, kind, sy_h, sy_z,
+                                        sy_u, sy_v, g, tangential, viscosity, dy, south,
+                                        wall_y, j0 == 1)
+        for j in range(j0, j1):
+            if two_d:
+                outflow += dx * _y_face_row(j + 1, nx2, h_half, u_half, v_half, z, kind, sy_h,
+                                            sy_z, sy_u, sy_v, g, tangential, viscosity, dy,
+                                            north, wall_y, True)
+            for i in range(1, nx2):
+                f0, f1, f2, el, er, zf, fw, osign = _x_face(j, i, h_half, u_half, v_half, z,
+                                                            kind, sx_h, sx_z, sx_u, sx_v, g,
+                                                            tangential, viscosity, dx)
+                fx[0, i] = f0
+                fx[1, i] = f1
+                fx[2, i] = f2
+                fx[3, i] = el
+                fx[4, i] = er
+                fx[5, i] = zf
+                if kind[j, i - 1] == SOLID or kind[j, i] == SOLID:
+                    wall_x[j, i] = fw
+                outflow += dy * osign * f0
+            for i in range(1, nx2 - 1):
+                if kind[j, i] != FLUID:
+                    continue
+                d_eta = (fx[0, i + 1] - fx[0, i]) / dx
+                d_qx = (fx[1, i + 1] - fx[1, i]) / dx
+                d_qy = (fx[2, i + 1] - fx[2, i]) / dx
+                s_x = -g * 0.5 * (fx[4, i] + fx[3, i + 1]) * (fx[5, i + 1] - fx[5, i]) / dx
+                s_y = 0.0
+                if two_d:
+                    d_eta += (north[0, i] - south[0, i]) / dy
+                    d_qx += (north[1, i] - south[1, i]) / dy
+                    d_qy += (north[2, i] - south[2, i]) / dy
+                    s_y = -g * 0.5 * (south[4, i] + north[3, i]) * (north[5, i] - south[5, i]) / dy
+                e_new = eta[j, i] - dt * d_eta
+                qx_new = qx[j, i] - dt * d_qx + dt * (s_x + source_x[j, i])
+                qy_new = qy[j, i] - dt * d_qy + dt * (s_y + source_y[j, i])
+                zc = z[j, i]
+                h_new = e_new - zc
+                if not (h_new == h_new and qx_new == qx_new and qy_new == qy_new
+                        and abs(h_new) < 1e30 and abs(qx_new) < 1e30 and abs(qy_new) < 1e30):
+                    n_bad += 1.0
+                    if first_bad < 0.0:
+                        first_bad = float(j * nx2 + i)
+                    eta[j, i] = e_new
+                    qx[j, i] = qx_new
+                    qy[j, i] = qy_new
+                    continue
+                if h_new < 0.0:
+                    clipped -= h_new * area
+                    h_new = 0.0
+                    e_new = zc
+                if h_new <= h_dry:
+                    qx_new = 0.0
+                    qy_new = 0.0
+                elif manning > 0.0:
+                    speed = math.sqrt(qx_new * qx_new + qy_new * qy_new) / h_new
+                    cf = g * manning * manning / h_new ** (1.0 / 3.0)
+                    factor = 1.0 / (1.0 + dt * cf * speed / h_new)
+                    qx_new *= factor
+                    qy_new *= factor
+                eta[j, i] = e_new
+                qx[j, i] = qx_new
+                qy[j, i] = qy_new
+                volume += h_new * area
+                if h_new > h_dry:
+                    c = math.sqrt(g * h_new)
+                    sx = (abs(qx_new) / h_new + c) / dx
+                    if two_d:
+                        sy = (abs(qy_new) / h_new + c) / dy
+                        if sy > sx:
+                            sx = sy
+                    if sx > smax:
+                        smax = sx
+            if two_d:
+                south, north = north, south
+        block_stats[b, 0] = smax
+        block_stats[b, 1] = volume
+        block_stats[b, 2] = outflow
+        block_stats[b, 3] = clipped
+        block_stats[b, 4] = n_bad
+        block_stats[b, 5] = first_bad
+
+
+@njit(cache=True, parallel=True)
+def wave_speed_ratio(eta, qx, qy, z, kind, dx, dy, g, h_dry, two_d):
+    """Largest ``(|u| + sqrt(g h)) / dx`` (and the same in y) over wet fluid cells (1/s)."""
+    ny2, nx2 = eta.shape
+    row_max = np.zeros(ny2)
+    for j in prange(1, ny2 - 1):
+        smax = 0.0
+        for i in range(1, nx2 - 1):
+            h = eta[j, i] - z[j, i]
+            if kind[j, i] != FLUID or h <= h_dry:
+                continue
+            c = math.sqrt(g * h)
+            s = (abs(qx[j, i]) / h + c) / dx
+            if two_d:
+                sy = (abs(qy[j, i]) / h + c) / dy
+                if sy > s:
+                    s = sy
+            if s > smax:
+                smax = s
+        row_max[j] = smax
+    return row_max.max()
+
+
+def default_blocks() -> int:
+    """Number of row blocks for the corrector: a few per thread for load balance."""
+    return 4 * get_num_threads()

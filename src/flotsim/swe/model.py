@@ -1,0 +1,315 @@
+"""The shallow-water model: state, one stepping interface, diagnostics.
+
+``ShallowWaterModel`` owns the padded state arrays and calls the compiled kernels of
+:mod:`flotsim.swe.kernels`.  Its interface is the one every flotsim model offers:
+
+- ``time`` (s), ``max_time_step(cfl)`` (s) and ``time_step(dt)``;
+- views ``depth``, ``level``, ``u``, ``v``, ``bed`` of shape ``(ny, nx)``;
+- ``source_x``, ``source_y``: the per-cell external momentum source ``S_p`` (m^2/s^2, force per
+  unit plan area divided by the water density) that a coupled model writes before a step;
+- diagnostics: ``volume``, ``boundary_outflow``, ``clipped_volume``, ``structure_forces()``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from flotsim.errors import BlowUpError
+from flotsim.grid import Grid
+from flotsim.swe import kernels
+from flotsim.swe.boundaries import SIDES, Boundary, fill_prescribed_ghosts, ghost_slices
+from flotsim.swe.structures import Structure, rasterise_structures, structure_faces
+
+
+@dataclass(frozen=True)
+class SWEParameters:
+    """Physical and numerical parameters of the shallow-water model.
+
+    Parameters
+    ----------
+    gravity : float
+        Gravitational acceleration (m/s^2).
+    manning : float
+        Manning roughness n (s/m^(1/3)); 0 for a frictionless bed.
+    limiter : str
+        Slope limiter: ``minmod`` (default), ``vanleer``, ``mc``, ``superbee`` or ``none``
+        (first order).
+    riemann : str
+        ``hll`` or ``hllc`` (HLL with the tangential momentum upwinded by the contact wave).
+    eddy_viscosity : float
+        Constant turbulent eddy viscosity (m^2/s) of the term ``S_v``; 0 to omit it.
+    water_density : float
+        Water density (kg/m^3), used for forces.
+    dry_depth : float
+        Depth (m) below which a cell is dry (velocity set to zero).
+    """
+
+    gravity: float = 9.81
+    manning: float = 0.0
+    limiter: str = "minmod"
+    riemann: str = "hllc"
+    eddy_viscosity: float = 0.0
+    water_density: float = 1000.0
+    dry_depth: float = 1e-6
+
+
+@dataclass
+class StepStats:
+    """What one step did (for the mass balance and progress reports)."""
+
+    dt: float
+    outflow_volume: float
+    clipped_volume: float
+
+
+@dataclass
+class _Workspace:
+    """Arrays the kernels write each step (allocated once)."""
+
+    h_half: np.ndarray
+    u_half: np.ndarray
+    v_half: np.ndarray
+    slopes: list[np.ndarray]
+    wall_x: np.ndarray
+    wall_y: np.ndarray
+    block_stats: np.ndarray = field(default_factory=lambda: np.zeros((1, 6)))
+
+
+class ShallowWaterModel:
+    """Second-order Godunov shallow-water model on a uniform grid (1D or 2D).
+
+    Parameters
+    ----------
+    grid : Grid
+        The grid (``grid.one_dimensional`` for a flume run).
+    bed : (ny, nx) array
+        Bed elevation at cell centres (m).
+    parameters : SWEParameters
+        Physics and numerics.
+    boundaries : mapping side -> Boundary
+        Conditions on ``west``, ``east``, ``south``, ``north`` (missing sides are walls; in
+        1D south and north are always walls).
+    structures : list of Structure
+        Solid obstacles.
+    """
+
+    def __init__(self, grid: Grid, bed: np.ndarray, parameters: SWEParameters | None = None,
+                 boundaries: Mapping[str, Boundary] | None = None,
+                 structures: list[Structure] | None = None):
+        self.grid = grid
+        self.parameters = parameters or SWEParameters()
+        self.boundaries = {s: Boundary("wall") for s in SIDES}
+        self.boundaries.update(boundaries or {})
+        if grid.one_dimensional:
+            self.boundaries["south"] = self.boundaries["north"] = Boundary("wall")
+        self.structures = list(structures or [])
+        ny, nx = grid.ny, grid.nx
+        bed = np.asarray(bed, dtype=float)
+        if bed.shape != (ny, nx):
+            raise ValueError(f"bed has shape {bed.shape}, expected {(ny, nx)}")
+        # a datum near the bed keeps eta^2 - 2 eta z well conditioned for any elevation
+        self.datum = float(np.min(bed))
+        shape = (ny + 2, nx + 2)
+        self._z = np.zeros(shape)
+        self._z[1:-1, 1:-1] = bed - self.datum
+        self._extend_bed_to_ghosts()
+        self.labels = rasterise_structures(grid, self.structures)
+        self._kind = self._build_kinds()
+        self._eta = self._z.copy()
+        self._qx = np.zeros(shape)
+        self._qy = np.zeros(shape)
+        self._source_x = np.zeros(shape)
+        self._source_y = np.zeros(shape)
+        self._faces = structure_faces(self.labels)
+        nb = kernels.default_blocks()
+        self._ws = _Workspace(
+            h_half=np.zeros(shape), u_half=np.zeros(shape), v_half=np.zeros(shape),
+            slopes=[np.zeros(shape) for _ in range(8)],
+            wall_x=np.zeros(shape), wall_y=np.zeros(shape),
+            block_stats=np.zeros((nb, 6)),
+        )
+        self._limiter = kernels.LIMITERS[self.parameters.limiter.lower()]
+        self._riemann = kernels.RIEMANN_SOLVERS[self.parameters.riemann.lower()]
+        self.time = 0.0
+        self.steps = 0
+        self.boundary_outflow = 0.0  # m^3 that left through open/prescribed sides
+        self.clipped_volume = 0.0  # m^3 added by clipping negative depths
+        self._speed_ratio: float | None = None
+
+    # ------------------------------------------------------------------ set-up
+    def _extend_bed_to_ghosts(self) -> None:
+        z = self._z
+        z[:, 0] = z[:, 1]
+        z[:, -1] = z[:, -2]
+        z[0, :] = z[1, :]
+        z[-1, :] = z[-2, :]
+
+    def _build_kinds(self) -> np.ndarray:
+        kind = np.full(self._z.shape, kernels.SOLID, dtype=np.int8)
+        kind[1:-1, 1:-1] = np.where(self.labels > 0, kernels.SOLID, kernels.FLUID)
+        for side in SIDES:
+            ghost, _, _, _ = ghost_slices(side)
+            kind[ghost] = self.boundaries[side].kind
+        return kind
+
+    def set_state(self, level: np.ndarray, u: np.ndarray | float = 0.0,
+                  v: np.ndarray | float = 0.0) -> None:
+        """Set the initial water level (m) and velocities (m/s), shape (ny, nx) or scalars.
+
+        Levels below the bed are raised to the bed (dry cells); solid cells are kept dry.
+        """
+        inner = (slice(1, -1), slice(1, -1))
+        z = self._z[inner]
+        eta = np.maximum(np.broadcast_to(np.asarray(level, float), z.shape) - self.datum, z)
+        fluid = self.labels == 0
+        eta = np.where(fluid, eta, z)
+        h = eta - z
+        self._eta[inner] = eta
+        self._qx[inner] = np.where(h > self.parameters.dry_depth, h * u, 0.0)
+        self._qy[inner] = np.where(h > self.parameters.dry_depth, h * v, 0.0)
+        if self.grid.one_dimensional:
+            self._qy[inner] = 0.0
+        self._speed_ratio = None
+
+    # ------------------------------------------------------------------ views
+    @property
+    def bed(self) -> np.ndarray:
+        """Bed elevation (m), shape (ny, nx)."""
+        return self._z[1:-1, 1:-1] + self.datum
+
+    @property
+    def depth(self) -> np.ndarray:
+        """Water depth (m), shape (ny, nx)."""
+        return np.maximum(self._eta[1:-1, 1:-1] - self._z[1:-1, 1:-1], 0.0)
+
+    @property
+    def level(self) -> np.ndarray:
+        """Water-surface elevation eta (m), shape (ny, nx)."""
+        return self._eta[1:-1, 1:-1] + self.datum
+
+    @property
+    def discharge(self) -> tuple[np.ndarray, np.ndarray]:
+        """Unit discharges ``(h u, h v)`` (m^2/s), each shape (ny, nx)."""
+        return self._qx[1:-1, 1:-1], self._qy[1:-1, 1:-1]
+
+    def _velocity(self, q: np.ndarray) -> np.ndarray:
+        h = self.depth
+        wet = h > self.parameters.dry_depth
+        return np.where(wet, q[1:-1, 1:-1] / np.where(wet, h, 1.0), 0.0)
+
+    @property
+    def u(self) -> np.ndarray:
+        """Depth-averaged x velocity (m/s), shape (ny, nx); 0 in dry cells."""
+        return self._velocity(self._qx)
+
+    @property
+    def v(self) -> np.ndarray:
+        """Depth-averaged y velocity (m/s), shape (ny, nx); 0 in dry cells."""
+        return self._velocity(self._qy)
+
+    @property
+    def source_x(self) -> np.ndarray:
+        """Writable x momentum source S_px (m^2/s^2), shape (ny, nx)."""
+        return self._source_x[1:-1, 1:-1]
+
+    @property
+    def source_y(self) -> np.ndarray:
+        """Writable y momentum source S_py (m^2/s^2), shape (ny, nx)."""
+        return self._source_y[1:-1, 1:-1]
+
+    @property
+    def fluid(self) -> np.ndarray:
+        """Mask of fluid (non-structure) cells, shape (ny, nx)."""
+        return self.labels == 0
+
+    @property
+    def volume(self) -> float:
+        """Water volume in the domain (m^3); in 1D per the flume width ``grid.dy``."""
+        return float(self.depth[self.fluid].sum() * self.grid.dx * self.grid.dy)
+
+    @property
+    def momentum(self) -> tuple[float, float]:
+        """Total fluid momentum over the water density ``(sum h u, sum h v) dA`` (m^4/s)."""
+        area = self.grid.dx * self.grid.dy
+        qx, qy = self.discharge
+        return float(qx.sum() * area), float(qy.sum() * area)
+
+    # ------------------------------------------------------------------ stepping
+    def max_time_step(self, cfl: float) -> float:
+        """Largest stable step (s) for Courant number ``cfl``; ``inf`` if nothing moves."""
+        p = self.parameters
+        if self._speed_ratio is None:
+            self._speed_ratio = kernels.wave_speed_ratio(
+                self._eta, self._qx, self._qy, self._z, self._kind, self.grid.dx,
+                self.grid.dy, p.gravity, p.dry_depth, not self.grid.one_dimensional)
+        dt = cfl / self._speed_ratio if self._speed_ratio > 0.0 else np.inf
+        if p.eddy_viscosity > 0.0:
+            dims = 1 if self.grid.one_dimensional else 2
+            dt = min(dt, 0.5 * self.grid.dx**2 / (dims * p.eddy_viscosity))
+        return dt
+
+    def _fill_ghosts(self) -> None:
+        p = self.parameters
+        for side in SIDES:
+            bc = self.boundaries[side]
+            if bc.type in ("level", "discharge"):
+                fill_prescribed_ghosts(side, bc, self.time, self._eta, self._qx, self._qy,
+                                       self._z, p.gravity, p.dry_depth)
+
+    def time_step(self, dt: float) -> StepStats:
+        """Advance the flow by ``dt`` seconds (MUSCL-Hancock predictor and corrector).
+
+        Raises
+        ------
+        BlowUpError
+            If any cell becomes non-finite; the state is left as it was computed.
+        """
+        p = self.parameters
+        g = self.grid
+        ws = self._ws
+        two_d = not g.one_dimensional
+        self._fill_ghosts()
+        kernels.predictor(self._eta, self._qx, self._qy, self._z, self._kind, dt, g.dx, g.dy,
+                          p.gravity, p.dry_depth, self._limiter, two_d,
+                          ws.h_half, ws.u_half, ws.v_half, *ws.slopes)
+        kernels.corrector(self._eta, self._qx, self._qy, self._z, self._kind,
+                          ws.h_half, ws.u_half, ws.v_half, *ws.slopes,
+                          self._source_x, self._source_y, dt, g.dx, g.dy, p.gravity,
+                          p.dry_depth, p.manning, self._riemann, p.eddy_viscosity, two_d,
+                          ws.wall_x, ws.wall_y, ws.block_stats.shape[0], ws.block_stats)
+        stats = ws.block_stats
+        n_bad = stats[:, 4].sum()
+        if n_bad > 0:
+            flat = int(stats[stats[:, 5] >= 0, 5].min())
+            j, i = np.unravel_index(flat, self._eta.shape)
+            raise BlowUpError(
+                f"non-finite water state in {int(n_bad)} cell(s), first at "
+                f"x = {g.x[i - 1]:.4g} m, y = {g.y[j - 1]:.4g} m, during the step from "
+                f"t = {self.time:.6g} s (dt = {dt:.3g} s)", time=self.time)
+        self._speed_ratio = float(stats[:, 0].max())
+        outflow = float(stats[:, 2].sum()) * dt
+        clipped = float(stats[:, 3].sum())
+        self.boundary_outflow += outflow
+        self.clipped_volume += clipped
+        self.time += dt
+        self.steps += 1
+        return StepStats(dt=dt, outflow_volume=outflow, clipped_volume=clipped)
+
+    # ------------------------------------------------------------------ forces
+    def structure_forces(self) -> np.ndarray:
+        """Force of the water on each structure during the last step (N), shape (n, 2).
+
+        The wall pressure (hydrostatic plus impact, from the wall Riemann problem) integrated
+        over every face between the structure and fluid cells.
+        """
+        rho = self.parameters.water_density
+        out = np.zeros((len(self.structures), 2))
+        wx = self._ws.wall_x.ravel()
+        wy = self._ws.wall_y.ravel()
+        for k in range(len(self.structures)):
+            out[k, 0] = rho * self.grid.dy * wx[self._faces.x_faces[k]].sum()
+            out[k, 1] = rho * self.grid.dx * wy[self._faces.y_faces[k]].sum()
+        return out
