@@ -1,3 +1,19 @@
 """flotsim: floating debris in violent shallow flows."""
 
 __version__ = "0.1.0"
+
+from flotsim.api import RunResult, build_model, run
+from flotsim.case import Case, load_case
+from flotsim.errors import BlowUpError, CaseError, UserError
+
+__all__ = [
+    "BlowUpError",
+    "Case",
+    "CaseError",
+    "RunResult",
+    "UserError",
+    "__version__",
+    "build_model",
+    "load_case",
+    "run",
+]

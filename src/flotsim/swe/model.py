@@ -267,20 +267,8 @@ class ShallowWaterModel:
         BlowUpError
             If any cell becomes non-finite; the state is left as it was computed.
         """
-        p = self.parameters
         g = self.grid
-        ws = self._ws
-        two_d = not g.one_dimensional
-        self._fill_ghosts()
-        kernels.predictor(self._eta, self._qx, self._qy, self._z, self._kind, dt, g.dx, g.dy,
-                          p.gravity, p.dry_depth, self._limiter, two_d,
-                          ws.h_half, ws.u_half, ws.v_half, *ws.slopes)
-        kernels.corrector(self._eta, self._qx, self._qy, self._z, self._kind,
-                          ws.h_half, ws.u_half, ws.v_half, *ws.slopes,
-                          self._source_x, self._source_y, dt, g.dx, g.dy, p.gravity,
-                          p.dry_depth, p.manning, self._riemann, p.eddy_viscosity, two_d,
-                          ws.wall_x, ws.wall_y, ws.block_stats.shape[0], ws.block_stats)
-        stats = ws.block_stats
+        stats = self._advance(dt)
         n_bad = stats[:, 4].sum()
         if n_bad > 0:
             flat = int(stats[stats[:, 5] >= 0, 5].min())
@@ -297,6 +285,31 @@ class ShallowWaterModel:
         self.time += dt
         self.steps += 1
         return StepStats(dt=dt, outflow_volume=outflow, clipped_volume=clipped)
+
+    def update_diagnostics(self) -> None:
+        """Recompute wall forces and the wave-speed ratio from the current state.
+
+        Runs the predictor and corrector with ``dt = 0``, which leaves the state unchanged.
+        """
+        stats = self._advance(0.0)
+        self._speed_ratio = float(stats[:, 0].max())
+
+    def _advance(self, dt: float) -> np.ndarray:
+        """Fill ghosts, run predictor and corrector; returns the per-block statistics."""
+        p = self.parameters
+        g = self.grid
+        ws = self._ws
+        two_d = not g.one_dimensional
+        self._fill_ghosts()
+        kernels.predictor(self._eta, self._qx, self._qy, self._z, self._kind, dt, g.dx, g.dy,
+                          p.gravity, p.dry_depth, self._limiter, two_d,
+                          ws.h_half, ws.u_half, ws.v_half, *ws.slopes)
+        kernels.corrector(self._eta, self._qx, self._qy, self._z, self._kind,
+                          ws.h_half, ws.u_half, ws.v_half, *ws.slopes,
+                          self._source_x, self._source_y, dt, g.dx, g.dy, p.gravity,
+                          p.dry_depth, p.manning, self._riemann, p.eddy_viscosity, two_d,
+                          ws.wall_x, ws.wall_y, ws.block_stats.shape[0], ws.block_stats)
+        return ws.block_stats
 
     # ------------------------------------------------------------------ forces
     def structure_forces(self) -> np.ndarray:

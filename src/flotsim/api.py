@@ -1,0 +1,200 @@
+"""The Python API: ``load_case`` and ``run`` with the same words as the case file.
+
+>>> import flotsim
+>>> case = flotsim.load_case("dam-break-1d")
+>>> result = flotsim.run(case, out="out/dam-break-1d", overwrite=True)   # doctest: +SKIP
+>>> result.gauges.head()                                                  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import json
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from flotsim.case.build import build_flow_model, build_gauges
+from flotsim.case.load import Case, load_case
+from flotsim.errors import BlowUpError
+from flotsim.io.outdir import prepare_output_dir
+from flotsim.io.tables import write_summary
+from flotsim.outputs import FieldOutput, GaugeOutput, StructureForceOutput
+from flotsim.simulation import Simulation
+
+
+@dataclass
+class RunResult:
+    """What a run produced.
+
+    Attributes
+    ----------
+    out : Path
+        The output folder.
+    summary : dict
+        Contents of ``summary.json``.
+    """
+
+    out: Path
+    summary: dict
+
+    @property
+    def gauges(self) -> pd.DataFrame:
+        """``gauges.csv`` as a DataFrame (columns time, gauge, depth, level, u, v)."""
+        return pd.read_csv(self.out / "gauges.csv")
+
+    @property
+    def fields(self):
+        """``fields.nc`` as an xarray Dataset (loaded into memory)."""
+        import xarray as xr
+
+        with xr.open_dataset(self.out / "fields.nc") as ds:
+            return ds.load()
+
+    @property
+    def structure_forces(self) -> pd.DataFrame | None:
+        """``structure_forces.csv`` as a DataFrame, or None without structures."""
+        path = self.out / "structure_forces.csv"
+        return pd.read_csv(path) if path.exists() else None
+
+    @property
+    def debris(self) -> pd.DataFrame | None:
+        """``debris.csv`` as a DataFrame, or None without debris."""
+        path = self.out / "debris.csv"
+        return pd.read_csv(path) if path.exists() else None
+
+    @property
+    def impacts(self) -> pd.DataFrame | None:
+        """``impacts.csv`` as a DataFrame, or None without debris."""
+        path = self.out / "impacts.csv"
+        return pd.read_csv(path) if path.exists() else None
+
+
+def build_model(case: Case) -> Any:
+    """The model of a case: the flow alone, or flow and debris coupled when it has bodies."""
+    flow = build_flow_model(case)
+    if case.spec.debris:
+        from flotsim.coupling.model import build_coupled_model
+
+        return build_coupled_model(case, flow)
+    return flow
+
+
+def _default_cfl(case: Case) -> float:
+    if case.spec.time.cfl is not None:
+        return case.spec.time.cfl
+    return 0.8 if case.one_dimensional else 0.5
+
+
+def run(case: Case | str | Path, out: str | Path | None = None, *, overwrite: bool = False,
+        progress: bool = False, plots: bool | None = None) -> RunResult:
+    """Run a case and write its outputs.
+
+    Parameters
+    ----------
+    case : Case, path or built-in name
+        What to run.
+    out : path, optional
+        Output folder (created; a non-empty folder is refused unless ``overwrite``).  A new
+        temporary folder when omitted.
+    overwrite : bool
+        Replace the outputs of an earlier run in ``out``.
+    progress : bool
+        Show a progress bar on a terminal.
+    plots : bool, optional
+        Write PNG plots (default: the case's ``output.plots``).
+
+    Returns
+    -------
+    RunResult
+        Paths and loaders of the outputs.
+
+    Raises
+    ------
+    flotsim.errors.UserError
+        Bad case or output folder.
+    flotsim.errors.BlowUpError
+        The run became non-physical; outputs written so far stay readable and
+        ``summary.json`` says where it stopped.
+    """
+    if not isinstance(case, Case):
+        case = load_case(case)
+    out = Path(tempfile.mkdtemp(prefix="flotsim-")) if out is None else Path(out)
+    out = prepare_output_dir(out, overwrite)
+    (out / "case.toml").write_text(case.text, encoding="utf-8")
+    model = build_model(case)
+    flow = getattr(model, "flow", model)
+    spec = case.spec
+    outputs = _outputs(case, model, out)
+    sim = Simulation(model, spec.time.end, _default_cfl(case), outputs,
+                     cells=flow.grid.cells, min_time_step=spec.time.min_time_step,
+                     progress=progress)
+    initial_volume = flow.volume
+    summary: dict = {}
+    try:
+        sim.run()
+    except BlowUpError as exc:
+        summary = _summary(case, sim, flow, initial_volume, model)
+        summary["error"] = str(exc)
+        write_summary(out / "summary.json", summary)
+        raise
+    summary = _summary(case, sim, flow, initial_volume, model)
+    write_summary(out / "summary.json", summary)
+    if spec.output.plots if plots is None else plots:
+        from flotsim.plotting import plot_run
+
+        plot_run(out)
+    return RunResult(out=out, summary=summary)
+
+
+def _outputs(case: Case, model: Any, out: Path) -> list:
+    spec = case.spec
+    flow = getattr(model, "flow", model)
+    outputs: list = []
+    if spec.gauges:
+        outputs.append(GaugeOutput(out / "gauges.csv", build_gauges(case, flow.grid),
+                                   spec.time.gauge_interval))
+    if spec.structures:
+        flow.update_diagnostics()
+        outputs.append(StructureForceOutput(out / "structure_forces.csv",
+                                            [s.name for s in spec.structures],
+                                            spec.time.gauge_interval,
+                                            debris=bool(spec.debris)))
+    if spec.output.fields:
+        interval = spec.time.output_interval or spec.time.end / 10.0
+        outputs.append(FieldOutput(out / "fields.nc", model, interval, spec.name,
+                                   [s.model_dump() for s in spec.structures]))
+    if hasattr(model, "outputs"):
+        outputs.extend(model.outputs(out, spec.time.gauge_interval))
+    return outputs
+
+
+def _summary(case: Case, sim: Simulation, flow: Any, initial_volume: float,
+             model: Any) -> dict:
+    st = sim.stats
+    final = flow.volume
+    outflow = flow.boundary_outflow
+    scale = max(initial_volume, final, abs(outflow), 1e-300)
+    summary = {
+        "case": case.spec.name,
+        "status": st.status,
+        "steps": st.steps,
+        "simulated_time": st.simulated_time,
+        "wall_seconds": st.wall_seconds,
+        "cells": st.cells,
+        "cell_updates_per_second": st.cell_updates_per_second,
+        "relative_mass_error": abs(final - initial_volume + outflow) / scale,
+        "initial_volume": initial_volume,
+        "final_volume": final,
+        "boundary_outflow_volume": outflow,
+        "clipped_volume": flow.clipped_volume,
+        "min_time_step": st.min_time_step if st.steps else None,
+        "max_time_step": st.max_time_step if st.steps else None,
+        "dimensions": 1 if flow.grid.one_dimensional else 2,
+        "grid": {"nx": flow.grid.nx, "ny": flow.grid.ny, "cell_size": flow.grid.dx},
+    }
+    if hasattr(model, "summary"):
+        summary.update(model.summary())
+    return json.loads(json.dumps(summary, default=float))

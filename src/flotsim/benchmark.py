@@ -1,0 +1,77 @@
+"""Throughput benchmark of the shallow-water step: a standard 2D wet/dry dam break.
+
+A square 100 m x 100 m basin with walls, water 1 m deep west of x = 50 m and a dry bed east
+of it, second order (MUSCL-Hancock, minmod, HLLC), Courant number 0.5.  After a warm-up
+(compilation and 20 steps) the time of ``steps`` steps is measured ``repeats`` times; the
+median gives cell updates per second.
+"""
+
+from __future__ import annotations
+
+import platform
+import resource
+import statistics
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from numba import get_num_threads
+
+from flotsim.grid import Grid
+from flotsim.swe.model import ShallowWaterModel, SWEParameters
+
+
+@dataclass
+class BenchmarkResult:
+    """Figures of one benchmark run."""
+
+    cells: int
+    steps: int
+    repeats: int
+    seconds_per_step: list[float]
+    peak_memory_mib: float
+    threads: int
+
+    @property
+    def median_updates_per_second(self) -> float:
+        """Median cell updates per second."""
+        return self.cells / statistics.median(self.seconds_per_step)
+
+
+def dam_break_model(n: int) -> ShallowWaterModel:
+    """The benchmark's model on ``n x n`` cells, set to its initial state."""
+    grid = Grid(0.0, 100.0, 0.0, 100.0, 100.0 / n)
+    model = ShallowWaterModel(grid, np.zeros((grid.ny, grid.nx)),
+                              SWEParameters(limiter="minmod", riemann="hllc"))
+    xx, _ = grid.centres()
+    model.set_state(np.where(xx < 50.0, 1.0, 0.0))
+    return model
+
+
+def run_benchmark(n: int = 1000, steps: int = 20, repeats: int = 3) -> BenchmarkResult:
+    """Time ``repeats`` batches of ``steps`` steps on ``n x n`` cells."""
+    model = dam_break_model(n)
+    for _ in range(20):
+        model.time_step(model.max_time_step(0.5))
+    per_step = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            model.time_step(model.max_time_step(0.5))
+        per_step.append((time.perf_counter() - t0) / steps)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return BenchmarkResult(model.grid.cells, steps, repeats, per_step, peak, get_num_threads())
+
+
+def print_report(r: BenchmarkResult) -> None:
+    """Print the figures of a benchmark run."""
+    side = int(round(r.cells ** 0.5))
+    print("flotsim bench: 2D wet/dry dam break, second order (MUSCL-Hancock, HLLC, minmod)")
+    print(f"  grid            {side} x {side} = {r.cells:,} cells")
+    print(f"  machine         {platform.processor() or platform.machine()}, "
+          f"{r.threads} numba threads")
+    print("  per step        " + ", ".join(f"{1e3 * s:.1f}" for s in r.seconds_per_step)
+          + " ms (median of "
+          f"{r.steps} steps per repeat)")
+    print(f"  throughput      {r.median_updates_per_second / 1e6:.1f} M cell updates/s (median)")
+    print(f"  peak memory     {r.peak_memory_mib:.0f} MiB (resident)")

@@ -1,0 +1,166 @@
+"""Building model pieces from a :class:`~flotsim.case.load.Case`: grid, bed, initial state,
+boundaries, structures and gauges.  No physics here, only translation of the case file."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from matplotlib.path import Path as MplPath
+
+from flotsim.case.load import Case
+from flotsim.errors import CaseError, UserError
+from flotsim.grid import Grid
+from flotsim.swe.boundaries import SIDES, Boundary
+from flotsim.swe.model import ShallowWaterModel, SWEParameters
+from flotsim.swe.structures import Structure
+
+
+@dataclass(frozen=True)
+class GaugeSet:
+    """Gauge names and the interior cell ``(j, i)`` that holds each one."""
+
+    names: list[str]
+    rows: np.ndarray
+    cols: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+
+
+def build_grid(case: Case) -> Grid:
+    """The grid of a case (1D when ``grid.y`` is omitted: one row of width ``grid.width``)."""
+    g = case.spec.grid
+    if g.y is None:
+        return Grid(g.x[0], g.x[1], 0.0, g.width, g.cell_size, one_dimensional=True)
+    return Grid(g.x[0], g.x[1], g.y[0], g.y[1], g.cell_size)
+
+
+def _raster(case: Case, name: str, key: str, grid: Grid) -> np.ndarray:
+    from flotsim.io.raster import read_esri_ascii
+
+    path = Path(name)
+    if not path.is_absolute():
+        path = case.base_dir / path
+    try:
+        raster = read_esri_ascii(path)
+        return raster.sample(grid.x, grid.y)
+    except UserError as exc:
+        raise CaseError(f"{case.source}: {key}: {exc}", key=key) from None
+
+
+def build_bed(case: Case, grid: Grid) -> np.ndarray:
+    """Bed elevation at cell centres (m), shape (ny, nx)."""
+    bed = case.spec.bed
+    shape = (grid.ny, grid.nx)
+    if bed.profile is not None:
+        xs, zs = np.array(bed.profile).T
+        return np.broadcast_to(np.interp(grid.x, xs, zs), shape).copy()
+    if bed.file is not None:
+        if grid.one_dimensional:
+            raise CaseError(f"{case.source}: bed.file: a raster bed needs a 2D grid",
+                            key="bed.file")
+        return _raster(case, bed.file, "bed.file", grid)
+    return np.full(shape, float(bed.elevation if bed.elevation is not None else 0.0))
+
+
+def _region_mask(region, grid: Grid) -> np.ndarray:
+    xx, yy = grid.centres()
+    mask = np.ones(xx.shape, dtype=bool)
+    if region.x is not None:
+        mask &= (xx >= region.x[0]) & (xx <= region.x[1])
+    if not grid.one_dimensional:
+        if region.y is not None:
+            mask &= (yy >= region.y[0]) & (yy <= region.y[1])
+        if region.polygon is not None:
+            pts = np.column_stack([xx.ravel(), yy.ravel()])
+            mask &= MplPath(np.array(region.polygon)).contains_points(pts).reshape(xx.shape)
+        if region.circle is not None:
+            cx, cy = region.circle.centre
+            mask &= (xx - cx) ** 2 + (yy - cy) ** 2 <= region.circle.radius ** 2
+    return mask
+
+
+def build_initial_state(case: Case, grid: Grid, bed: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Initial level (m) and velocities (m/s), each (ny, nx); dry where no region applies."""
+    level = bed.copy()
+    u = np.zeros_like(bed)
+    v = np.zeros_like(bed)
+    for k, region in enumerate(case.spec.initial):
+        mask = _region_mask(region, grid)
+        if region.level is not None:
+            value = np.full_like(bed, region.level)
+        elif region.depth is not None:
+            value = bed + region.depth
+        elif region.level_profile is not None:
+            xs, es = np.array(region.level_profile).T
+            value = np.broadcast_to(np.interp(grid.x, xs, es), bed.shape)
+        else:
+            if grid.one_dimensional:
+                raise CaseError(f"{case.source}: initial[{k}].level_file: a raster needs a "
+                                "2D grid", key=f"initial[{k}].level_file")
+            value = _raster(case, region.level_file, f"initial[{k}].level_file", grid)
+        level = np.where(mask, np.maximum(value, bed), level)
+        u = np.where(mask, region.u, u)
+        v = np.where(mask, region.v, v)
+    return level, u, v
+
+
+def build_boundaries(case: Case) -> dict[str, Boundary]:
+    """Boundary objects for the four sides."""
+    out = {}
+    for side in SIDES:
+        spec = getattr(case.spec.boundaries, side)
+        if isinstance(spec, str):
+            out[side] = Boundary(spec)
+            continue
+        if spec.type in ("wall", "open"):
+            out[side] = Boundary(spec.type)
+            continue
+        value = spec.q if spec.type == "discharge" else spec.level
+        if isinstance(value, list):
+            t, val = np.array(value, dtype=float).T
+        else:
+            t, val = np.zeros(1), np.array([float(value)])
+        out[side] = Boundary(spec.type, t, val)
+    return out
+
+
+def build_structures(case: Case) -> list[Structure]:
+    """Structure polygons of the case."""
+    return [Structure(s.name, np.array(s.polygon, dtype=float)) for s in case.spec.structures]
+
+
+def build_gauges(case: Case, grid: Grid) -> GaugeSet:
+    """The gauges and the cells holding them."""
+    rows, cols, xs, ys = [], [], [], []
+    for gauge in case.spec.gauges:
+        y = gauge.y if gauge.y is not None else 0.5 * (grid.y0 + grid.y1)
+        j, i = grid.cell_index(gauge.x, y)
+        rows.append(j)
+        cols.append(i)
+        xs.append(gauge.x)
+        ys.append(y)
+    return GaugeSet([g.name for g in case.spec.gauges], np.array(rows, dtype=int),
+                    np.array(cols, dtype=int), np.array(xs, float), np.array(ys, float))
+
+
+def build_flow_model(case: Case) -> ShallowWaterModel:
+    """The shallow-water model of a case, with its initial state set."""
+    grid = build_grid(case)
+    bed = build_bed(case, grid)
+    p = case.spec.physics
+    params = SWEParameters(gravity=p.gravity, manning=p.manning, limiter=p.limiter,
+                           riemann=p.riemann, eddy_viscosity=p.eddy_viscosity,
+                           water_density=p.water_density, dry_depth=p.dry_depth)
+    structures = build_structures(case)
+    model = ShallowWaterModel(grid, bed, params, build_boundaries(case), structures)
+    for k, s in enumerate(structures):
+        if not (model.labels == k + 1).any():
+            raise CaseError(f"{case.source}: structures[{k}].polygon: structure {s.name!r} "
+                            "covers no cell centre (too small for grid.cell_size?)",
+                            key=f"structures[{k}].polygon")
+    level, u, v = build_initial_state(case, grid, bed)
+    model.set_state(level, u, v)
+    return model

@@ -1,0 +1,196 @@
+"""Loading case files: TOML text -> validated, frozen :class:`Case`.
+
+Every mistake becomes a :class:`flotsim.errors.CaseError` whose message names the file, the
+key (``grid.cell_size``, ``gauges[2].x``) and, where it can be found, the line.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from flotsim.case import builtin
+from flotsim.case.schema import CaseSchema
+from flotsim.errors import CaseError
+
+
+@dataclass(frozen=True)
+class Case:
+    """A validated case: the schema tree plus where it came from.
+
+    Attributes mirror the case file: ``case.time.end``, ``case.grid.cell_size``,
+    ``case.gauges[0].name``...  (see :mod:`flotsim.case.schema`).
+
+    Parameters
+    ----------
+    spec : CaseSchema
+        The validated contents.
+    base_dir : Path
+        Folder against which relative file names (``bed.file``, ``level_file``) resolve.
+    source : str
+        Where the case came from (a path or ``builtin:NAME``), for messages.
+    text : str
+        The TOML text, copied into the output folder as ``case.toml``.
+    """
+
+    spec: CaseSchema
+    base_dir: Path
+    source: str
+    text: str
+
+    def __getattr__(self, name: str) -> Any:
+        # the same words as the file: case.time, case.grid, ... (only schema fields)
+        if name in CaseSchema.model_fields:
+            return getattr(self.spec, name)
+        raise AttributeError(f"Case has no attribute {name!r}")
+
+    @property
+    def one_dimensional(self) -> bool:
+        """True when the grid has no ``y`` extent (a flume run)."""
+        return self.spec.grid.y is None
+
+    def replace(self, **changes: Any) -> Case:
+        """A copy with top-level sections replaced, re-validated (e.g. ``time={...}``)."""
+        data = self.spec.model_dump()
+        for key, value in changes.items():
+            if isinstance(value, dict) and isinstance(data.get(key), dict):
+                data[key] = {**data[key], **value}
+            else:
+                data[key] = value
+        return from_dict(data, base_dir=self.base_dir, source=self.source, text=self.text)
+
+
+def load_case(case: str | Path) -> Case:
+    """Load a case from a TOML file path or the name of a built-in case.
+
+    Parameters
+    ----------
+    case : str or Path
+        A path to a ``.toml`` file, or a built-in name listed by ``flotsim cases``.
+
+    Raises
+    ------
+    CaseError
+        Missing file, TOML syntax error, unknown key, wrong type or value.
+    """
+    path = Path(case)
+    if path.suffix.lower() == ".toml" or path.exists():
+        if not path.is_file():
+            raise CaseError(f"case file {path} not found")
+        text = path.read_text(encoding="utf-8")
+        return loads(text, base_dir=path.resolve().parent, source=str(path))
+    name = str(case)
+    if name in builtin.names():
+        return loads(builtin.text(name), base_dir=builtin.folder(), source=f"builtin:{name}")
+    raise CaseError(
+        f"{name!r} is neither a case file nor a built-in case (see `flotsim cases`)")
+
+
+def loads(text: str, base_dir: Path | str = ".", source: str = "<string>") -> Case:
+    """Parse and validate case TOML text."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"{source}: TOML syntax error: {exc}") from None
+    return from_dict(data, base_dir=Path(base_dir), source=source, text=text)
+
+
+def from_dict(data: dict, base_dir: Path | str = ".", source: str = "<dict>",
+              text: str | None = None) -> Case:
+    """Validate a case given as nested dictionaries (the parsed TOML)."""
+    try:
+        spec = CaseSchema.model_validate(data)
+    except ValidationError as exc:
+        raise _case_error(exc, source, text) from None
+    if text is None:
+        text = _to_toml(spec.model_dump(exclude_none=True))
+    case = Case(spec=spec, base_dir=Path(base_dir), source=source, text=text)
+    from flotsim.case.checks import check_case
+
+    check_case(case)
+    return case
+
+
+def _case_error(exc: ValidationError, source: str, text: str | None) -> CaseError:
+    err = exc.errors()[0]
+    loc = _clean_loc(err["loc"])
+    key = format_key(loc)
+    msg = err["msg"]
+    if err["type"] == "extra_forbidden":
+        msg = "unknown key"
+    elif err["type"] == "missing":
+        msg = "required key is missing"
+    msg = msg.removeprefix("Value error, ")
+    line = locate(text, loc) if text else None
+    where = f" (line {line})" if line else ""
+    more = f" (+{len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
+    return CaseError(f"{source}: {key}: {msg}{where}{more}", key=key)
+
+
+def _clean_loc(loc: tuple) -> tuple:
+    """Drop pydantic's union-branch labels from an error location."""
+    out = []
+    for part in loc:
+        if isinstance(part, str) and (
+            part in ("discharge", "level", "wall", "open") and out
+            and out[-1] in ("west", "east", "south", "north")
+        ):
+            continue
+        if isinstance(part, str) and ("[" in part or part.startswith("function-")):
+            continue
+        out.append(part)
+    return tuple(out)
+
+
+def format_key(loc: tuple) -> str:
+    """``('gauges', 2, 'x')`` -> ``'gauges[2].x'``."""
+    s = ""
+    for part in loc:
+        if isinstance(part, int):
+            s += f"[{part}]"
+        else:
+            s += ("." if s else "") + str(part)
+    return s or "<case>"
+
+
+def locate(text: str, loc: tuple) -> int | None:
+    """Best-effort line number (1-based) of a key path in TOML text.
+
+    Walks the text tracking the current table (``[[gauges]]`` tables are numbered from 0)
+    and returns the line of the longest prefix of ``loc`` found.
+    """
+    header = re.compile(r"^\s*(\[\[?)\s*([A-Za-z0-9_.\-]+)\s*\]\]?")
+    keyline = re.compile(r"^\s*([A-Za-z0-9_\-]+)\s*=")
+    table: tuple = ()
+    counts: dict[str, int] = {}
+    best, best_len = None, 0
+    for n, line in enumerate(text.splitlines(), start=1):
+        m = header.match(line)
+        if m:
+            name = m.group(2)
+            if m.group(1) == "[[":
+                counts[name] = counts.get(name, -1) + 1
+                table = (name, counts[name])
+            else:
+                table = tuple(name.split("."))
+            path = table
+        else:
+            k = keyline.match(line)
+            if not k:
+                continue
+            path = table + (k.group(1),)
+        if tuple(loc[: len(path)]) == path and len(path) > best_len:
+            best, best_len = n, len(path)
+    return best
+
+
+def _to_toml(data: dict) -> str:
+    """Write nested dictionaries as TOML (for cases built in Python)."""
+    import tomli_w
+
+    return tomli_w.dumps(data)

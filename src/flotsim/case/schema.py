@@ -1,0 +1,304 @@
+"""The case-file schema: every key a case may hold, its type, unit and default.
+
+The names here are the public contract of the case file and of the Python API
+(``flotsim.Case``): a key is spelled the same in both.  Unknown keys are rejected.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+PositiveFloat = Annotated[float, Field(gt=0.0)]
+NonNegativeFloat = Annotated[float, Field(ge=0.0)]
+Pair = tuple[float, float]
+#: a constant, or a table ``[[t, value], ...]`` (s, value) interpolated linearly in time
+Hydrograph = float | list[Pair]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+def _check_range(v: Pair | None, what: str) -> Pair | None:
+    if v is not None and not v[1] > v[0]:
+        raise ValueError(f"{what} must be [start, end] with end > start, got {list(v)}")
+    return v
+
+
+def _check_table(v: list[Pair] | None, what: str) -> list[Pair] | None:
+    if v is None:
+        return v
+    if len(v) < 2:
+        raise ValueError(f"{what} needs at least two [position, value] rows")
+    xs = [p[0] for p in v]
+    if any(b <= a for a, b in zip(xs, xs[1:], strict=False)):
+        raise ValueError(f"{what} positions must increase strictly")
+    return v
+
+
+class TimeSection(_Strict):
+    """``[time]``: simulated duration and output schedule (s)."""
+
+    end: PositiveFloat
+    output_interval: PositiveFloat | None = None
+    gauge_interval: PositiveFloat = 0.01
+    cfl: Annotated[float, Field(gt=0.0, le=1.0)] | None = None
+    #: stop with an error if the step falls below this (s): a collapsing time step
+    min_time_step: PositiveFloat = 1e-9
+
+
+class GridSection(_Strict):
+    """``[grid]``: extent (m) and cell size (m); omit ``y`` for a 1D run."""
+
+    x: Pair
+    y: Pair | None = None
+    cell_size: PositiveFloat
+    #: flume width (m) of a 1D run (spreads debris counter-forces); ignored in 2D
+    width: PositiveFloat = 1.0
+
+    @field_validator("x")
+    @classmethod
+    def _x(cls, v):
+        return _check_range(v, "x")
+
+    @field_validator("y")
+    @classmethod
+    def _y(cls, v):
+        return _check_range(v, "y")
+
+
+class PhysicsSection(_Strict):
+    """``[physics]``: constants, friction and numerics."""
+
+    gravity: PositiveFloat = 9.81
+    manning: NonNegativeFloat = 0.0
+    limiter: Literal["minmod", "vanleer", "van_leer", "mc", "superbee", "none"] = "minmod"
+    riemann: Literal["hll", "hllc"] = "hllc"
+    eddy_viscosity: NonNegativeFloat = 0.0
+    water_density: PositiveFloat = 1000.0
+    dry_depth: PositiveFloat = 1e-6
+
+
+class BedSection(_Strict):
+    """``[bed]``: exactly one of ``elevation``, ``profile`` or ``file``."""
+
+    elevation: float | None = None
+    profile: list[Pair] | None = None
+    file: str | None = None
+
+    @field_validator("profile")
+    @classmethod
+    def _profile(cls, v):
+        return _check_table(v, "profile")
+
+    @model_validator(mode="after")
+    def _one(self):
+        given = [k for k in ("elevation", "profile", "file") if getattr(self, k) is not None]
+        if len(given) > 1:
+            raise ValueError(f"give only one of elevation, profile, file (got {', '.join(given)})")
+        return self
+
+
+class Circle(_Strict):
+    """A circular region: centre (m) and radius (m)."""
+
+    centre: Pair
+    radius: PositiveFloat
+
+
+class InitialRegion(_Strict):
+    """``[[initial]]``: water in a region (whole domain where no region key is given)."""
+
+    x: Pair | None = None
+    y: Pair | None = None
+    polygon: list[Pair] | None = None
+    circle: Circle | None = None
+    level: float | None = None
+    depth: NonNegativeFloat | None = None
+    level_profile: list[Pair] | None = None
+    level_file: str | None = None
+    u: float = 0.0
+    v: float = 0.0
+
+    @field_validator("x")
+    @classmethod
+    def _x(cls, v):
+        return _check_range(v, "x")
+
+    @field_validator("y")
+    @classmethod
+    def _y(cls, v):
+        return _check_range(v, "y")
+
+    @field_validator("level_profile")
+    @classmethod
+    def _lp(cls, v):
+        return _check_table(v, "level_profile")
+
+    @field_validator("polygon")
+    @classmethod
+    def _poly(cls, v):
+        if v is not None and len(v) < 3:
+            raise ValueError("polygon needs at least three [x, y] vertices")
+        return v
+
+    @model_validator(mode="after")
+    def _one(self):
+        keys = ("level", "depth", "level_profile", "level_file")
+        given = [k for k in keys if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(
+                "give exactly one of level, depth, level_profile, level_file"
+                + (f" (got {', '.join(given)})" if given else ""))
+        return self
+
+
+class DischargeBoundary(_Strict):
+    """``{ type = "discharge", q = ... }``: unit discharge into the domain (m^2/s)."""
+
+    type: Literal["discharge"]
+    q: Hydrograph
+
+    @field_validator("q")
+    @classmethod
+    def _q(cls, v):
+        if isinstance(v, list):
+            _check_table(v, "q")
+            if any(p[1] < 0 for p in v):
+                raise ValueError("q must be >= 0 (discharge into the domain)")
+        elif v < 0:
+            raise ValueError("q must be >= 0 (discharge into the domain)")
+        return v
+
+
+class LevelBoundary(_Strict):
+    """``{ type = "level", level = ... }``: prescribed water level (m)."""
+
+    type: Literal["level"]
+    level: Hydrograph
+
+    @field_validator("level")
+    @classmethod
+    def _lvl(cls, v):
+        if isinstance(v, list):
+            _check_table(v, "level")
+        return v
+
+
+class SimpleBoundary(_Strict):
+    """``{ type = "wall" }`` or ``{ type = "open" }`` (same as the plain strings)."""
+
+    type: Literal["wall", "open"]
+
+
+BoundarySpec = (
+    Literal["wall", "open"]
+    | Annotated[DischargeBoundary | LevelBoundary | SimpleBoundary, Field(discriminator="type")]
+)
+
+
+class BoundariesSection(_Strict):
+    """``[boundaries]``: one condition per side (default: walls)."""
+
+    west: BoundarySpec = "wall"
+    east: BoundarySpec = "wall"
+    south: BoundarySpec = "wall"
+    north: BoundarySpec = "wall"
+
+
+class Gauge(_Strict):
+    """``[[gauges]]``: a named point (m) where depth, level and velocity are recorded."""
+
+    name: str = Field(min_length=1)
+    x: float
+    y: float | None = None
+
+
+class StructureSpec(_Strict):
+    """``[[structures]]``: a solid polygon (m) that acts as a wall for the flow."""
+
+    name: str = Field(min_length=1)
+    polygon: list[Pair]
+
+    @field_validator("polygon")
+    @classmethod
+    def _poly(cls, v):
+        if len(v) < 3:
+            raise ValueError("polygon needs at least three [x, y] vertices")
+        return v
+
+
+class OutputSection(_Strict):
+    """``[output]``: which outputs to write."""
+
+    fields: bool = True
+    plots: bool = True
+
+
+class DebrisModelSection(_Strict):
+    """``[debris_model]``: the coupling and contact parameters of all bodies."""
+
+    beta: PositiveFloat = 1.0
+    force_model: Literal["pressure", "drag"] = "pressure"
+    drag_coefficient: PositiveFloat = 1.2
+    restitution: Annotated[float, Field(gt=0.0, le=1.0)] = 0.5
+    friction: NonNegativeFloat = 0.4
+    bed_friction: NonNegativeFloat = 0.5
+    kinetic_bed_friction: NonNegativeFloat | None = None
+    two_way: bool = True
+    #: contact normal stiffness (N/m); omitted: derived from the bodies' masses
+    stiffness: PositiveFloat | None = None
+    #: points sampled along each submerged face (several turn a long log in a shear flow)
+    face_samples: Annotated[int, Field(ge=1, le=64)] = 5
+
+
+class DebrisSpec(_Strict):
+    """``[[debris]]``: one rigid floating body."""
+
+    name: str = Field(min_length=1)
+    shape: Literal["disc", "cylinder", "box"]
+    length: PositiveFloat | None = None
+    radius: PositiveFloat | None = None
+    thickness: PositiveFloat | None = None
+    width: PositiveFloat | None = None
+    height: PositiveFloat | None = None
+    density: PositiveFloat
+    x: float
+    y: float | None = None
+    heading: float = 0.0
+    u: float = 0.0
+    v: float = 0.0
+
+    @model_validator(mode="after")
+    def _dims(self):
+        needed = {"disc": ("radius", "thickness"), "cylinder": ("length", "radius"),
+                  "box": ("length", "width", "height")}[self.shape]
+        missing = [k for k in needed if getattr(self, k) is None]
+        if missing:
+            raise ValueError(f"a {self.shape} needs {', '.join(needed)}: missing "
+                             f"{', '.join(missing)}")
+        extra = [k for k in ("length", "radius", "thickness", "width", "height")
+                 if k not in needed and getattr(self, k) is not None]
+        if extra:
+            raise ValueError(f"a {self.shape} takes {', '.join(needed)}, not {', '.join(extra)}")
+        return self
+
+
+class CaseSchema(_Strict):
+    """A whole case file."""
+
+    name: str = "case"
+    description: str = ""
+    time: TimeSection
+    grid: GridSection
+    physics: PhysicsSection = PhysicsSection()
+    bed: BedSection = BedSection(elevation=0.0)
+    initial: list[InitialRegion] = Field(default_factory=list)
+    boundaries: BoundariesSection = BoundariesSection()
+    gauges: list[Gauge] = Field(default_factory=list)
+    structures: list[StructureSpec] = Field(default_factory=list)
+    output: OutputSection = OutputSection()
+    debris_model: DebrisModelSection = DebrisModelSection()
+    debris: list[DebrisSpec] = Field(default_factory=list)

@@ -1,0 +1,158 @@
+"""The verbs of the ``flotsim`` command line: run, cases, validate, bench, plot, animate."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from flotsim.cli import registrar
+
+
+@registrar
+def _add_run(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("run", help="run a case file or a built-in case",
+                       description="Run a case. With no CASE, runs the default built-in case "
+                       "into ./flotsim-out/<case>/.")
+    p.add_argument("case", nargs="?", help="path of a .toml case file or a built-in name")
+    p.add_argument("--out", type=Path, help="output folder (default ./flotsim-out/<case>)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace the outputs of an earlier run in the output folder")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.set_defaults(func=cmd_run)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """``flotsim run``."""
+    from flotsim.api import run
+    from flotsim.case.builtin import DEFAULT_CASE
+    from flotsim.case.load import load_case
+
+    case = load_case(args.case or DEFAULT_CASE)
+    out = args.out or Path("flotsim-out") / case.spec.name
+    result = run(case, out, overwrite=args.overwrite, progress=not args.quiet,
+                 plots=False if args.no_plots else None)
+    if not args.quiet:
+        s = result.summary
+        print(f"{case.spec.name}: {s['steps']} steps to t = {s['simulated_time']:.4g} s in "
+              f"{s['wall_seconds']:.2f} s ({s['cell_updates_per_second'] / 1e6:.1f} M cell "
+              f"updates/s), relative mass error {s['relative_mass_error']:.2e}")
+        print(f"outputs in {result.out}/")
+    return 0
+
+
+@registrar
+def _add_cases(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("cases", help="list the built-in cases, or show one as TOML")
+    p.add_argument("action", nargs="?", choices=["show"], help="show one case")
+    p.add_argument("name", nargs="?", help="built-in case name")
+    p.set_defaults(func=cmd_cases)
+
+
+def cmd_cases(args: argparse.Namespace) -> int:
+    """``flotsim cases`` and ``flotsim cases show NAME``."""
+    from flotsim.case import builtin
+    from flotsim.errors import UserError
+
+    if args.action == "show":
+        if not args.name:
+            raise UserError("cases show: give a case name (see `flotsim cases`)")
+        if args.name not in builtin.names():
+            raise UserError(f"cases show: no built-in case {args.name!r} (see `flotsim cases`)")
+        print(builtin.text(args.name), end="")
+        return 0
+    names = builtin.names()
+    width = max(len(n) for n in names)
+    for name in names:
+        mark = "*" if name == builtin.DEFAULT_CASE else " "
+        print(f"{mark} {name:<{width}}  {builtin.summary(name)}")
+    print("\n* default of `flotsim run`; `flotsim cases show NAME` prints one to copy and edit")
+    return 0
+
+
+@registrar
+def _add_validate(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("validate", help="run the validation suite and write a report",
+                       description="Run the analytic validation cases (and, with --data, the "
+                       "measured data sets), print a table and write a report with plots.")
+    p.add_argument("--data", type=Path,
+                   help="folder of measured data sets (e.g. ../shared/data)")
+    p.add_argument("--out", type=Path, default=Path("flotsim-validation"),
+                   help="report folder (default ./flotsim-validation)")
+    p.add_argument("--only", nargs="*", help="run only these validation cases")
+    p.add_argument("--overwrite", action="store_true", help="replace an earlier report")
+    p.set_defaults(func=cmd_validate)
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    """``flotsim validate``: exit 0 when every metric passes, 1 otherwise."""
+    from flotsim.validation.suite import run_suite
+
+    report = run_suite(data=args.data, out=args.out, only=args.only, overwrite=args.overwrite)
+    print(report.table())
+    print(f"\nreport: {report.path}")
+    return 0 if report.passed else 1
+
+
+@registrar
+def _add_bench(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("bench", help="throughput of a standard 2D dam break (cell updates/s)")
+    p.add_argument("--cells", type=int, default=1000, help="cells per side (default 1000)")
+    p.add_argument("--steps", type=int, default=20, help="timed steps (default 20)")
+    p.add_argument("--repeats", type=int, default=3, help="timed repeats (default 3)")
+    p.set_defaults(func=cmd_bench)
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """``flotsim bench``."""
+    from flotsim.benchmark import print_report, run_benchmark
+
+    if args.cells < 4 or args.steps < 1 or args.repeats < 1:
+        from flotsim.errors import UserError
+
+        raise UserError("bench: --cells must be >= 4 and --steps, --repeats >= 1")
+    print_report(run_benchmark(args.cells, args.steps, args.repeats))
+    return 0
+
+
+@registrar
+def _add_plot(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("plot", help="(re)make the PNG plots of a run folder")
+    p.add_argument("run_dir", type=Path)
+    p.set_defaults(func=cmd_plot)
+    a = sub.add_parser("animate", help="write an animation of a run folder")
+    a.add_argument("run_dir", type=Path)
+    a.add_argument("--out", type=Path, help="animation file (.mp4 or .gif)")
+    a.add_argument("--fps", type=float, default=10.0, help="frames per second")
+    a.set_defaults(func=cmd_animate)
+
+
+def _check_run_dir(path: Path) -> None:
+    from flotsim.errors import UserError
+
+    if not path.is_dir():
+        raise UserError(f"run folder {path} not found")
+    if not any((path / n).exists() for n in ("fields.nc", "gauges.csv", "debris.csv")):
+        raise UserError(f"{path} holds no flotsim outputs (fields.nc, gauges.csv)")
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    """``flotsim plot DIR``."""
+    from flotsim.plotting import plot_run
+
+    _check_run_dir(args.run_dir)
+    for path in plot_run(args.run_dir):
+        print(path)
+    return 0
+
+
+def cmd_animate(args: argparse.Namespace) -> int:
+    """``flotsim animate DIR``."""
+    from flotsim.errors import UserError
+    from flotsim.plotting import animate
+
+    _check_run_dir(args.run_dir)
+    if not (args.run_dir / "fields.nc").exists():
+        raise UserError(f"{args.run_dir}/fields.nc not found: animate needs the fields")
+    print(animate(args.run_dir, out=args.out, fps=args.fps))
+    return 0

@@ -1,0 +1,342 @@
+"""Incremental CF-1.8 NetCDF4 output of the flow fields and the floating bodies.
+
+:class:`FieldWriter` creates ``fields.nc`` with an unlimited ``time`` dimension and appends
+one record per :meth:`FieldWriter.write`, synchronising the file to disk after each, so a run
+that stops early (blow-up, Ctrl-C, killed process) leaves a file that ``xarray.open_dataset``
+reads with every record written so far.
+
+Layout (2D run; a 1D run drops ``y``):
+
+========================  ====================  =========================================
+variable                  dims                  meaning
+========================  ====================  =========================================
+``x``, ``y``              (x,), (y,)            cell centres (m)
+``time``                  (time,)               simulated time (s), units ``"s"``
+``bed``                   (y, x)                bed elevation (m), static
+``depth``                 (time, y, x)          water depth h (m)
+``level``                 (time, y, x)          water level eta = h + bed (m)
+``u``, ``v``              (time, y, x)          depth-averaged velocity (m s-1)
+``body``                  (body,)               body names (strings), a coordinate
+``body_<key>``            (time, body)          per-body state, e.g. ``body_x`` (m)
+``body_shape`` etc.       (body,)               static body data (``body_static``)
+========================  ====================  =========================================
+
+All numeric variables are float64 (so tests can compare values exactly).  Time uses units
+``"s"`` rather than ``"seconds since ..."`` so xarray keeps it as plain float seconds.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import netCDF4
+import numpy as np
+
+from flotsim.errors import UserError
+
+__all__ = ["FieldWriter", "BODY_VARIABLE_ATTRS", "FIELD_VARIABLE_ATTRS"]
+
+#: CF attributes of the gridded variables.
+FIELD_VARIABLE_ATTRS: dict[str, dict[str, str]] = {
+    "bed": {"units": "m", "long_name": "bed elevation above reference datum"},
+    "depth": {
+        "units": "m",
+        "long_name": "water depth",
+        "standard_name": "sea_floor_depth_below_sea_surface",
+    },
+    "level": {
+        "units": "m",
+        "long_name": "water surface level above reference datum",
+        "standard_name": "water_surface_height_above_reference_datum",
+    },
+    "u": {
+        "units": "m s-1",
+        "long_name": "depth-averaged velocity, x component",
+        "standard_name": "sea_water_x_velocity",
+    },
+    "v": {
+        "units": "m s-1",
+        "long_name": "depth-averaged velocity, y component",
+        "standard_name": "sea_water_y_velocity",
+    },
+}
+
+#: attributes of the per-body variables ``body_<key>`` for the keys flotsim uses.
+BODY_VARIABLE_ATTRS: dict[str, dict[str, str]] = {
+    "x": {"units": "m", "long_name": "body centre x coordinate"},
+    "y": {"units": "m", "long_name": "body centre y coordinate"},
+    "heading": {"units": "rad", "long_name": "body heading, anticlockwise from +x"},
+    "u": {"units": "m s-1", "long_name": "body velocity, x component"},
+    "v": {"units": "m s-1", "long_name": "body velocity, y component"},
+    "omega": {"units": "rad s-1", "long_name": "body yaw rate, anticlockwise"},
+    "draft": {"units": "m", "long_name": "body draft below the water surface"},
+    "grounded": {
+        "units": "1",
+        "long_name": "body grounded on the bed",
+        "flag_values": "0 1",
+        "flag_meanings": "afloat grounded",
+    },
+    "shape": {"long_name": "body shape (disc, cylinder or box)"},
+    "length": {"units": "m", "long_name": "plan-view footprint length along the heading"},
+    "width": {"units": "m", "long_name": "plan-view footprint width across the heading"},
+    "mass": {"units": "kg", "long_name": "body mass"},
+    "height": {"units": "m", "long_name": "body height"},
+}
+
+_FLOAT = "f8"
+_FILL = np.nan
+
+
+class FieldWriter:
+    """Append flow fields (and floating-body states) to a NetCDF4 file, one time at a time.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        File to create (overwritten if it exists).
+    x : array_like, shape (nx,)
+        Cell-centre x coordinates (m).
+    y : array_like, shape (ny,), optional
+        Cell-centre y coordinates (m); ``None`` for a 1D (flume) run.
+    bed : array_like, shape (ny, nx) or (nx,)
+        Bed elevation (m), written once as the static variable ``bed``.
+    attrs : dict, optional
+        Extra global attributes, added to (and overriding) ``Conventions``, ``title``,
+        ``source`` and ``history``.  Strings and numbers are stored as they are, sequences
+        of numbers as arrays, anything else (dicts, lists of dicts) as a JSON string.
+    bodies : list of str, optional
+        Body names, stored in the string coordinate ``body``; needed to write body states.
+    body_static : dict of array_like, optional
+        Static per-body data, each of shape (n_body,), stored as ``body_<key>`` with dims
+        ``(body,)``: string arrays (``shape``: ``"disc"``, ``"cylinder"``, ``"box"``) as
+        strings, the rest as float64 (``length``, ``width``: plan-view footprint (m)).
+    complevel : int, default 1
+        zlib compression level of the time-dependent variables (0 for none).
+
+    Examples
+    --------
+    >>> with FieldWriter("fields.nc", x, bed=b, attrs={"title": "dam break"}) as w:
+    ...     w.write(0.0, depth=h, level=h + b, u=u, v=np.zeros_like(u))
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        x: np.ndarray,
+        y: np.ndarray | None = None,
+        *,
+        bed: np.ndarray,
+        attrs: Mapping[str, Any] | None = None,
+        bodies: Sequence[str] | None = None,
+        body_static: Mapping[str, np.ndarray] | None = None,
+        complevel: int = 1,
+    ):
+        self.path = Path(path)
+        self._x = np.asarray(x, dtype=np.float64)
+        self._y = None if y is None else np.asarray(y, dtype=np.float64)
+        self._shape = (self._x.size,) if self._y is None else (self._y.size, self._x.size)
+        self._dims: tuple[str, ...] = ("x",) if self._y is None else ("y", "x")
+        self._bodies = None if bodies is None else [str(b) for b in bodies]
+        self._complevel = int(complevel)
+        self._last_time = -np.inf
+        self._ds = self._open()
+        try:
+            self._write_global_attrs(attrs or {})
+            self._write_coordinates()
+            self._write_bed(bed)
+            self._create_fields()
+            if self._bodies is not None:
+                self._write_body_static(body_static or {})
+            elif body_static:
+                raise ValueError("body_static given without bodies")
+            self._ds.sync()
+        except BaseException:
+            self._ds.close()
+            raise
+
+    # ------------------------------------------------------------------ set-up
+    def _open(self) -> netCDF4.Dataset:
+        try:
+            return netCDF4.Dataset(self.path, mode="w", format="NETCDF4")
+        except OSError as exc:
+            raise UserError(f"cannot create output file {self.path}: {exc}") from None
+
+    def _write_global_attrs(self, attrs: Mapping[str, Any]) -> None:
+        from flotsim import __version__
+
+        now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+        base = {
+            "Conventions": "CF-1.8",
+            "title": "flotsim flow fields",
+            "source": f"flotsim {__version__}",
+            "history": f"{now}: created by flotsim {__version__}",
+        }
+        for key, value in {**base, **attrs}.items():
+            self._ds.setncattr(key, _attr_value(value))
+
+    def _write_coordinates(self) -> None:
+        ds = self._ds
+        ds.createDimension("time", None)
+        time = ds.createVariable("time", _FLOAT, ("time",))
+        time.setncatts({"units": "s", "long_name": "simulated time", "axis": "T"})
+        axes = [("x", self._x)] if self._y is None else [("y", self._y), ("x", self._x)]
+        for name, values in axes:
+            ds.createDimension(name, values.size)
+            var = ds.createVariable(name, _FLOAT, (name,))
+            var.setncatts(
+                {
+                    "units": "m",
+                    "long_name": f"{name} coordinate of cell centre",
+                    "standard_name": f"projection_{name}_coordinate",
+                    "axis": name.upper(),
+                }
+            )
+            var[:] = values
+
+    def _write_bed(self, bed: np.ndarray) -> None:
+        bed = np.asarray(bed, dtype=np.float64)
+        if bed.shape != self._shape:
+            raise ValueError(f"bed has shape {bed.shape}, expected {self._shape}")
+        var = self._ds.createVariable("bed", _FLOAT, self._dims)
+        var.setncatts(FIELD_VARIABLE_ATTRS["bed"])
+        var[...] = bed
+
+    def _create_fields(self) -> None:
+        chunks = (1, *self._shape)
+        for name in ("depth", "level", "u", "v"):
+            var = self._ds.createVariable(
+                name,
+                _FLOAT,
+                ("time", *self._dims),
+                fill_value=_FILL,
+                chunksizes=chunks,
+                **self._compression(),
+            )
+            var.setncatts(FIELD_VARIABLE_ATTRS[name])
+
+    def _compression(self) -> dict[str, Any]:
+        if self._complevel <= 0:
+            return {}
+        return {"compression": "zlib", "complevel": self._complevel, "shuffle": True}
+
+    def _write_body_static(self, static: Mapping[str, np.ndarray]) -> None:
+        ds = self._ds
+        n = len(self._bodies)
+        ds.createDimension("body", n)
+        names = ds.createVariable("body", str, ("body",))
+        names.long_name = "body name"
+        names[:] = np.array(self._bodies, dtype=object)
+        for key, values in static.items():
+            arr = np.asarray(values)
+            if arr.shape != (n,):
+                raise ValueError(f"body_static[{key!r}] has shape {arr.shape}, expected ({n},)")
+            if arr.dtype.kind in "USO":
+                var = ds.createVariable(f"body_{key}", str, ("body",))
+                var[:] = arr.astype(str).astype(object)
+            else:
+                var = ds.createVariable(f"body_{key}", _FLOAT, ("body",))
+                var[:] = arr.astype(np.float64)
+            var.setncatts(BODY_VARIABLE_ATTRS.get(key, {}))
+
+    # ------------------------------------------------------------------ writing
+    @property
+    def n_records(self) -> int:
+        """Number of times written so far."""
+        return len(self._ds.dimensions["time"])
+
+    def write(
+        self,
+        t: float,
+        depth: np.ndarray,
+        level: np.ndarray,
+        u: np.ndarray,
+        v: np.ndarray,
+        bodies: Mapping[str, np.ndarray] | None = None,
+    ) -> None:
+        """Append the state at one time and synchronise the file to disk.
+
+        Parameters
+        ----------
+        t : float
+            Simulated time (s); must increase from one call to the next.
+        depth, level, u, v : array_like, shape (ny, nx), or (nx,) for a 1D run
+            Water depth (m), water level (m), velocity components (m s-1).
+        bodies : dict of array_like, optional
+            Per-body state, each of shape (n_body,), e.g. ``x``, ``y``, ``heading``, ``u``,
+            ``v``, ``omega``, ``draft``, ``grounded``; written as ``body_<key>`` (float64,
+            ``grounded`` as 0/1).  A key first given at a later time reads as NaN before.
+        """
+        t = float(t)
+        if not t > self._last_time:
+            raise ValueError(f"time {t} s does not increase (last written {self._last_time} s)")
+        fields = {"depth": depth, "level": level, "u": u, "v": v}
+        arrays = {k: np.asarray(a, dtype=np.float64) for k, a in fields.items()}
+        for name, arr in arrays.items():
+            if arr.shape != self._shape:
+                raise ValueError(f"{name} has shape {arr.shape}, expected {self._shape}")
+        n = self.n_records
+        for name, arr in arrays.items():
+            self._ds[name][n, ...] = arr
+        if bodies:
+            self._write_bodies(n, bodies)
+        self._ds["time"][n] = t
+        self._last_time = t
+        self._ds.sync()
+
+    def _write_bodies(self, index: int, bodies: Mapping[str, np.ndarray]) -> None:
+        if self._bodies is None:
+            raise ValueError("body states given but the writer was created without bodies")
+        n = len(self._bodies)
+        for key, values in bodies.items():
+            arr = np.asarray(values, dtype=np.float64)
+            if arr.shape != (n,):
+                raise ValueError(f"bodies[{key!r}] has shape {arr.shape}, expected ({n},)")
+            name = f"body_{key}"
+            if name not in self._ds.variables:
+                var = self._ds.createVariable(name, _FLOAT, ("time", "body"), fill_value=_FILL)
+                var.setncatts(BODY_VARIABLE_ATTRS.get(key, {}))
+            self._ds[name][index, :] = arr
+
+    def sync(self) -> None:
+        """Flush everything written so far to disk."""
+        self._ds.sync()
+
+    def close(self) -> None:
+        """Close the file (idempotent)."""
+        if self._ds.isopen():
+            self._ds.close()
+
+    def __enter__(self) -> FieldWriter:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+
+def _attr_value(value: Any) -> Any:
+    """A value netCDF can store as an attribute; JSON text for anything structured."""
+    if isinstance(value, bool | np.bool_):
+        return int(value)
+    if isinstance(value, str | int | float | np.integer | np.floating):
+        return value
+    if isinstance(value, Path):
+        return str(value)
+    if isinstance(value, list | tuple | np.ndarray):
+        try:
+            arr = np.asarray(value)
+        except ValueError:  # ragged
+            arr = None
+        if arr is not None and arr.ndim == 1 and arr.size and arr.dtype.kind in "iuf":
+            return arr
+        value = value.tolist() if isinstance(value, np.ndarray) else value
+    return json.dumps(value, default=str)
