@@ -1,0 +1,1 @@
+"""Tests of the exact solutions in :mod:`flotsim.analytic` (package, so helper names stay local)."""
