@@ -10,9 +10,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
+import math
 
-from flotsim.swe.kernels import PRESCRIBED, SOLID, TRANSMISSIVE
+import numpy as np
+from numba import njit
+
+from flotsim.swe.kernels import INFLOW, PRESCRIBED, SOLID, TRANSMISSIVE
 
 SIDES = ("west", "east", "south", "north")
 
@@ -37,7 +40,7 @@ class Boundary:
     @property
     def kind(self) -> int:
         """Ghost-cell kind code of the solver kernels."""
-        return {"wall": SOLID, "open": TRANSMISSIVE}.get(self.type, PRESCRIBED)
+        return {"wall": SOLID, "open": TRANSMISSIVE, "discharge": INFLOW}.get(self.type, PRESCRIBED)
 
     def value_at(self, t: float) -> float:
         """Prescribed value at time ``t`` (s), held constant beyond the table's ends."""
@@ -77,17 +80,36 @@ def inflow_depth(q_in: np.ndarray | float, h_inside: np.ndarray, w_inside: np.nd
     h_inside, w_inside : (n,) arrays
         Depth (m) and into-domain velocity (m/s) of the first interior cells.
     """
-    q = np.broadcast_to(np.asarray(q_in, dtype=float), h_inside.shape)
-    h_crit = np.cbrt(q * q / g)
-    invariant = w_inside - 2.0 * np.sqrt(g * np.maximum(h_inside, 0.0))
-    h = np.maximum(1e-3 * h_crit, 1e-9)
-    # f(h) = q/h - 2 sqrt(g h) - R is convex and decreasing: Newton from the left converges
-    for _ in range(60):
-        f = q / h - 2.0 * np.sqrt(g * h) - invariant
-        df = -q / (h * h) - np.sqrt(g / h)
-        h = np.maximum(h - f / df, h)
-    h = np.where(q > 0.0, np.maximum(h, h_crit), np.maximum(h_inside, 0.0))
-    return h
+    q = np.ascontiguousarray(np.broadcast_to(np.asarray(q_in, dtype=float), h_inside.shape))
+    return _inflow_depth_kernel(q, np.ascontiguousarray(h_inside, dtype=float),
+                                np.ascontiguousarray(w_inside, dtype=float), float(g))
+
+
+@njit(cache=True)
+def _inflow_depth_kernel(q, h_inside, w_inside, g):
+    """Newton iterations of :func:`inflow_depth`, one boundary cell at a time."""
+    out = np.empty_like(h_inside)
+    for k in range(q.size):
+        qk = q[k]
+        if qk <= 0.0:
+            out[k] = max(h_inside[k], 0.0)
+            continue
+        h_crit = (qk * qk / g) ** (1.0 / 3.0)
+        invariant = w_inside[k] - 2.0 * math.sqrt(g * max(h_inside[k], 0.0))
+        h = max(1e-3 * h_crit, 1e-9)
+        # f(h) = q/h - 2 sqrt(g h) - R is convex and decreasing: Newton from the left
+        # increases monotonically to the root
+        for _ in range(100):
+            f = qk / h - 2.0 * math.sqrt(g * h) - invariant
+            df = -qk / (h * h) - math.sqrt(g / h)
+            step = -f / df
+            if step <= 0.0:
+                break
+            h += step
+            if step < 1e-14 * h:
+                break
+        out[k] = max(h, h_crit)
+    return out
 
 
 def fill_prescribed_ghosts(side: str, bc: Boundary, t: float, eta: np.ndarray,

@@ -32,12 +32,16 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import types
+
 from numba import get_num_threads, njit, prange
 
 FLUID = 0
 SOLID = 1
 TRANSMISSIVE = 2
 PRESCRIBED = 3
+#: prescribed discharge: the mass flux through the face is the prescribed one exactly
+INFLOW = 4
 
 LIMITERS = {"minmod": 0, "vanleer": 1, "van_leer": 1, "mc": 2, "superbee": 3, "none": 4}
 RIEMANN_SOLVERS = {"hll": 0, "hllc": 1}
@@ -152,8 +156,8 @@ def _velocity(q, h, h_dry):
 
 
 @njit(cache=True, parallel=True)
-def predictor(eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter, two_d,
-              h_half, u_half, v_half, sx_h, sx_z, sx_u, sx_v, sy_h, sy_z, sy_u, sy_v):
+def predictor(eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter, two_d, source_x, source_y,
+              manning, h_half, u_half, v_half, sx_h, sx_z, sx_u, sx_v, sy_h, sy_z, sy_u, sy_v):
     """MUSCL-Hancock step 1: limited slopes and the half-step predictor.
 
     Parameters
@@ -265,13 +269,59 @@ def predictor(eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter, two_d,
                 d_qy += g * 0.5 * (e_n + e_s) * (z_n - z_s) / dy
             hh = h - 0.5 * dt * d_eta
             if hh > h_dry:
+                qxh = qx[j, i] - 0.5 * dt * (d_qx - source_x[j, i])
+                qyh = qy[j, i] - 0.5 * dt * (d_qy - source_y[j, i])
+                if manning > 0.0:
+                    # the same implicit friction as the corrector, over the half step, so a
+                    # steady friction-balanced flow does not depend on the time step
+                    factor = friction_factor(qxh, qyh, hh, 0.5 * dt, g, manning)
+                    qxh *= factor
+                    qyh *= factor
                 h_half[j, i] = hh
-                u_half[j, i] = (qx[j, i] - 0.5 * dt * d_qx) / hh
-                v_half[j, i] = (qy[j, i] - 0.5 * dt * d_qy) / hh
+                u_half[j, i] = qxh / hh
+                v_half[j, i] = qyh / hh
             else:
                 h_half[j, i] = max(hh, 0.0)
                 u_half[j, i] = 0.0
                 v_half[j, i] = 0.0
+
+
+@njit(cache=True, inline="always")
+def friction_factor(qx, qy, h, dt, g, manning):
+    """Factor applying Manning friction implicitly to an updated discharge ``(qx, qy)``.
+
+    Solves ``q_new (1 + a |q_new|) = q*`` with ``a = dt g n^2 / h^(7/3)`` exactly (backward
+    Euler of ``dq/dt = -g n^2 |q| q / h^(7/3)``): ``q_new = q* 2 / (1 + sqrt(1 + 4 a |q*|))``.
+    The factor lies in (0, 1], so friction never reverses the flow and thin layers stay
+    stable, and a steady friction-balanced flow does not depend on the time step.
+
+    Parameters
+    ----------
+    qx, qy : float
+        Discharge after the flux and source update (m^2/s).
+    h : float
+        Depth (m), > 0.
+    dt : float
+        Step (s).
+    g, manning : float
+        Gravity (m/s^2) and Manning's n (s/m^(1/3)).
+    """
+    a = dt * g * manning * manning / h ** (7.0 / 3.0)
+    q = math.sqrt(qx * qx + qy * qy)
+    return 2.0 / (1.0 + math.sqrt(1.0 + 4.0 * a * q))
+
+
+@njit(cache=True, inline="always")
+def _outflow_bed(z_cell, z_inner):
+    """Bed elevation (m) at an open boundary face through which water leaves.
+
+    The bed slope of the last two cells is continued to the face, and the cell's depth is
+    carried there (zero depth gradient along the bed): the "normal flow" outlet.  Without it
+    the last, first-order cell feels only half the bed slope and a sloping river reach grows
+    a spurious backwater at its open end.  Still water keeps the level-based face (the lake
+    at rest stays at rest against an open side).
+    """
+    return z_cell + 0.5 * (z_cell - z_inner)
 
 
 @njit(cache=True, inline="always")
@@ -309,11 +359,16 @@ def _x_face(j, i, h_half, u_half, v_half, z, kind, sx_h, sx_z, sx_u, sx_v, g, ta
             fm = wall_momentum_flux(h_l, u_l, g)
             return 0.0, fm - 0.5 * g * z_l * z_l, 0.0, e_l, e_l, z_l, fm, 0.0
         if kb == TRANSMISSIVE:
+            if u_l > 0.0 and kind[j, a - 1] == FLUID:
+                z_l = _outflow_bed(z[j, a], z[j, a - 1])
+                e_l = h_l + z_l
             p = 0.5 * g * (e_l * e_l - 2.0 * e_l * z_l)
             q = h_l * u_l
             return q, u_l * q + p, u_l * h_l * v_l, e_l, e_l, z_l, 0.0, 1.0
         f0, f1, f2, el, er, zf = hll_face_flux(h_l, e_l, u_l, v_l, z_l,
                                                h_r, h_r + z_r, u_r, v_r, z_r, g, tangential)
+        if kb == INFLOW:
+            f0 = h_half[j, i] * u_half[j, i]
         return f0, f1, f2, el, er, zf, 0.0, 1.0
     if kb == FLUID:
         e_r = h_r + z_r
@@ -321,11 +376,16 @@ def _x_face(j, i, h_half, u_half, v_half, z, kind, sx_h, sx_z, sx_u, sx_v, g, ta
             fm = wall_momentum_flux(h_r, -u_r, g)
             return 0.0, fm - 0.5 * g * z_r * z_r, 0.0, e_r, e_r, z_r, -fm, 0.0
         if ka == TRANSMISSIVE:
+            if u_r < 0.0 and kind[j, i + 1] == FLUID:
+                z_r = _outflow_bed(z[j, i], z[j, i + 1])
+                e_r = h_r + z_r
             p = 0.5 * g * (e_r * e_r - 2.0 * e_r * z_r)
             q = h_r * u_r
             return q, u_r * q + p, u_r * h_r * v_r, e_r, e_r, z_r, 0.0, -1.0
         f0, f1, f2, el, er, zf = hll_face_flux(h_l, h_l + z_l, u_l, v_l, z_l,
                                                h_r, e_r, u_r, v_r, z_r, g, tangential)
+        if ka == INFLOW:
+            f0 = h_half[j, a] * u_half[j, a]
         return f0, f1, f2, el, er, zf, 0.0, -1.0
     return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
 
@@ -363,11 +423,16 @@ def _y_face(j, i, h_half, u_half, v_half, z, kind, sy_h, sy_z, sy_u, sy_v, g, ta
             fm = wall_momentum_flux(h_l, v_l, g)
             return 0.0, 0.0, fm - 0.5 * g * z_l * z_l, e_l, e_l, z_l, fm, 0.0
         if kb == TRANSMISSIVE:
+            if v_l > 0.0 and kind[a - 1, i] == FLUID:
+                z_l = _outflow_bed(z[a, i], z[a - 1, i])
+                e_l = h_l + z_l
             p = 0.5 * g * (e_l * e_l - 2.0 * e_l * z_l)
             q = h_l * v_l
             return q, v_l * h_l * u_l, v_l * q + p, e_l, e_l, z_l, 0.0, 1.0
         f0, f2, f1, el, er, zf = hll_face_flux(h_l, e_l, v_l, u_l, z_l,
                                                h_r, h_r + z_r, v_r, u_r, z_r, g, tangential)
+        if kb == INFLOW:
+            f0 = h_half[j, i] * v_half[j, i]
         return f0, f1, f2, el, er, zf, 0.0, 1.0
     if kb == FLUID:
         e_r = h_r + z_r
@@ -375,11 +440,16 @@ def _y_face(j, i, h_half, u_half, v_half, z, kind, sy_h, sy_z, sy_u, sy_v, g, ta
             fm = wall_momentum_flux(h_r, -v_r, g)
             return 0.0, 0.0, fm - 0.5 * g * z_r * z_r, e_r, e_r, z_r, -fm, 0.0
         if ka == TRANSMISSIVE:
+            if v_r < 0.0 and kind[j + 1, i] == FLUID:
+                z_r = _outflow_bed(z[j, i], z[j + 1, i])
+                e_r = h_r + z_r
             p = 0.5 * g * (e_r * e_r - 2.0 * e_r * z_r)
             q = h_r * v_r
             return q, v_r * h_r * u_r, v_r * q + p, e_r, e_r, z_r, 0.0, -1.0
         f0, f2, f1, el, er, zf = hll_face_flux(h_l, h_l + z_l, v_l, u_l, z_l,
                                                h_r, e_r, v_r, u_r, z_r, g, tangential)
+        if ka == INFLOW:
+            f0 = h_half[a, i] * v_half[a, i]
         return f0, f1, f2, el, er, zf, 0.0, -1.0
     return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
 
@@ -513,9 +583,7 @@ def corrector(eta, qx, qy, z, kind, h_half, u_half, v_half,
                     qx_new = 0.0
                     qy_new = 0.0
                 elif manning > 0.0:
-                    speed = math.sqrt(qx_new * qx_new + qy_new * qy_new) / h_new
-                    cf = g * manning * manning / h_new ** (1.0 / 3.0)
-                    factor = 1.0 / (1.0 + dt * cf * speed / h_new)
+                    factor = friction_factor(qx_new, qy_new, h_new, dt, g, manning)
                     qx_new *= factor
                     qy_new *= factor
                 eta[j, i] = e_new
@@ -564,6 +632,32 @@ def wave_speed_ratio(eta, qx, qy, z, kind, dx, dy, g, h_dry, two_d):
     return row_max.max()
 
 
-def default_blocks() -> int:
-    """Number of row blocks for the corrector: a few per thread for load balance."""
+def default_blocks(cells: int | None = None) -> int:
+    """Number of row blocks for the corrector: a few per thread for load balance (1 for a grid
+    small enough to run serially, see :data:`SERIAL_CELLS`)."""
+    if cells is not None and cells < SERIAL_CELLS:
+        return 1
     return 4 * get_num_threads()
+
+
+#: grids with fewer cells than this run the serial kernels: for a flume of a few thousand
+#: cells a step takes microseconds and starting the thread pool would dominate it
+SERIAL_CELLS = 40_000
+
+
+def _serial_twin(dispatcher, name: str):
+    """The same kernel compiled without ``parallel`` (``prange`` runs as ``range``).
+
+    A renamed copy of the Python function, so that the two compiled versions have separate
+    on-disk caches.
+    """
+    f = dispatcher.py_func
+    twin = types.FunctionType(f.__code__.replace(co_name=name, co_qualname=name), f.__globals__,
+                              name, f.__defaults__, f.__closure__)
+    twin.__doc__ = f.__doc__
+    return njit(cache=True)(twin)
+
+
+predictor_serial = _serial_twin(predictor, "predictor_serial")
+corrector_serial = _serial_twin(corrector, "corrector_serial")
+wave_speed_ratio_serial = _serial_twin(wave_speed_ratio, "wave_speed_ratio_serial")

@@ -1,0 +1,61 @@
+"""Debris trajectories from laboratory video, and their comparison with simulations.
+
+Perspective calibration (a floor-plane homography fitted to pixel ↔ flume point pairs),
+colour tracking of debris through a video (OpenCV, the optional ``video`` extra), and the
+comparison of a measured trajectory with a simulated body.
+
+Public API (imported lazily, so ``import flotsim.video`` works without OpenCV):
+
+- :func:`load_calibration`, :func:`fit_homography`, :func:`tape_mark_pairs`,
+  :class:`Calibration` (``pixel_to_world``, ``world_to_pixel``, ``reprojection_px``,
+  ``reprojection_m``), :class:`CalibrationError`
+- :class:`Target`, :class:`HSVRange`, :func:`preset_target`, :func:`parse_hsv`,
+  :data:`COLOUR_PRESETS`
+- :func:`track_video` → :class:`TrackResult`, :func:`fill_gaps`, :func:`write_trajectory`,
+  :func:`read_trajectory`, :func:`interpolated_rows`, :data:`TRAJECTORY_COLUMNS`,
+  :func:`draw_overlay`
+- :func:`compare_trajectory` → :class:`Comparison`, :func:`read_debris`
+"""
+
+from __future__ import annotations
+
+import importlib
+
+_EXPORTS = {
+    "Calibration": "calibration",
+    "CalibrationError": "calibration",
+    "fit_homography": "calibration",
+    "load_calibration": "calibration",
+    "tape_mark_pairs": "calibration",
+    "COLOUR_PRESETS": "detection",
+    "HSVRange": "detection",
+    "Target": "detection",
+    "parse_hsv": "detection",
+    "preset_target": "detection",
+    "TRAJECTORY_COLUMNS": "tracking",
+    "TrackResult": "tracking",
+    "fill_gaps": "tracking",
+    "interpolated_rows": "tracking",
+    "read_trajectory": "tracking",
+    "track_video": "tracking",
+    "write_trajectory": "tracking",
+    "draw_overlay": "overlay",
+    "Comparison": "compare",
+    "compare_trajectory": "compare",
+    "read_debris": "compare",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> object:
+    """Import the public names on first use."""
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *__all__])

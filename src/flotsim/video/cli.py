@@ -1,0 +1,147 @@
+"""The ``track`` and ``compare`` verbs of the ``flotsim`` command line."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from flotsim.cli import registrar
+
+_TRACK_HELP = "track coloured debris in a laboratory video into a trajectory CSV"
+_COMPARE_HELP = "compare a measured trajectory with a simulated body"
+
+
+@registrar
+def add_video_verbs(sub: argparse._SubParsersAction) -> None:
+    """Add the ``track`` and ``compare`` verbs."""
+    _add_track(sub)
+    _add_compare(sub)
+
+
+def _add_track(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "track", help=_TRACK_HELP,
+        description=_TRACK_HELP + ": one row per frame, header time,x,y,pixel_u,pixel_v,"
+        "detected (time = frame / fps in s, x and y on the flume floor in m, pixels of that "
+        "position, detected 0/1).",
+    )
+    p.add_argument("video", metavar="VIDEO",
+                   help="video file, or an image-sequence pattern such as img_%%04d.png")
+    p.add_argument("--calibration", required=True, metavar="CALIB.toml",
+                   help="perspective calibration file ([[points]] and/or [tape_marks])")
+    p.add_argument("--out", required=True, metavar="TRAJ.csv",
+                   help="trajectory CSV to write (TRAJ_<target>.csv for several targets); "
+                   "the overlay goes to TRAJ_overlay.png")
+    p.add_argument("--colour", "--color", action="append", default=[], metavar="NAME",
+                   help="colour preset of a debris: red, green, white, wood (alias nude); "
+                   "repeat for several debris")
+    p.add_argument("--hsv", action="append", default=[], metavar="H1,S1,V1,H2,S2,V2",
+                   help="explicit HSV bounds (OpenCV: H 0-179, S,V 0-255; H1 > H2 wraps "
+                   "around 0); repeat for several debris")
+    p.add_argument("--start", type=float, default=0.0, metavar="S",
+                   help="first time to track (s from the start of the video, default 0)")
+    p.add_argument("--end", type=float, default=None, metavar="E",
+                   help="last time to track (s, default: end of the video)")
+    p.add_argument("--fps", type=float, default=None, metavar="F",
+                   help="frame rate (default: the video container's)")
+    p.add_argument("--background", choices=("none", "median", "mog2"), default="none",
+                   help="background subtraction combined with the colour (default none)")
+    p.add_argument("--bg-threshold", type=float, default=None, metavar="T",
+                   help="foreground threshold: colour difference 0-255 for median (30), "
+                   "varThreshold for mog2 (16)")
+    p.add_argument("--max-gap", type=int, default=5, metavar="N",
+                   help="interpolate gaps of at most N undetected frames (default 5); they "
+                   "keep detected=0 but get a position, longer gaps stay empty")
+    p.add_argument("--min-area", type=int, default=20, metavar="PX",
+                   help="smallest blob accepted as debris, pixels (default 20)")
+    p.add_argument("--opening", type=int, default=3, metavar="PX",
+                   help="size of the morphological opening against noise, pixels "
+                   "(default 3, 0 = none)")
+    p.add_argument("--no-roi", dest="roi", action="store_false",
+                   help="search the whole frame, not only the floor between the walls")
+    p.add_argument("--no-overlay", dest="overlay", action="store_false",
+                   help="do not write the overlay image")
+    p.set_defaults(func=run_track)
+
+
+def _add_compare(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("compare", help=_COMPARE_HELP, description=_COMPARE_HELP + ".")
+    p.add_argument("trajectory", metavar="TRAJ.csv", help="measured trajectory (flotsim track)")
+    p.add_argument("run_dir", metavar="RUN_DIR", help="simulation output holding debris.csv")
+    p.add_argument("--body", default=None, metavar="NAME",
+                   help="simulated body to compare (needed when there are several)")
+    p.add_argument("--time-offset", type=float, default=0.0, metavar="S",
+                   help="video time of the gate opening (simulation t = 0), subtracted from "
+                   "the measured times (default 0)")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="directory for compare_<body>.png (default RUN_DIR)")
+    p.add_argument("--include-interpolated", action="store_true",
+                   help="also compare the gap-filled (interpolated) measured frames")
+    p.set_defaults(func=run_compare)
+
+
+def _targets(args: argparse.Namespace) -> list:
+    from flotsim.video.detection import hsv_target, preset_target
+
+    targets = [preset_target(name) for name in args.colour]
+    single = len(args.hsv) == 1
+    targets += [
+        hsv_target(text, "hsv" if single else f"hsv{i + 1}", i) for i, text in enumerate(args.hsv)
+    ]
+    return targets
+
+
+def run_track(args: argparse.Namespace) -> int:
+    """``flotsim track``: track, write the trajectory CSV(s) and the overlay."""
+    from flotsim.video._cv import require_cv2
+
+    require_cv2()  # first, so that a missing OpenCV is reported before anything else
+    from flotsim.video.overlay import draw_overlay, save_image
+    from flotsim.video.tracking import output_paths, overlay_path, track_video, write_trajectory
+
+    result = track_video(
+        args.video,
+        args.calibration,
+        _targets(args),
+        start=args.start,
+        end=args.end,
+        fps=args.fps,
+        background=args.background,
+        bg_threshold=args.bg_threshold,
+        max_gap=args.max_gap,
+        min_area=args.min_area,
+        opening=args.opening,
+        roi=args.roi,
+    )
+    print(result.calibration.summary())
+    first, last = result.frame_range
+    print(f"tracked frames {first} to {last} at {result.fps:g} fps "
+          f"({first / result.fps:.3f} to {last / result.fps:.3f} s)")
+    paths = output_paths(args.out, [t.name for t in result.targets])
+    for target in result.targets:
+        path = write_trajectory(result.trajectories[target.name], paths[target.name])
+        detected, interpolated, missing = result.counts(target.name)
+        print(f"{target.name}: {detected} frames detected, {interpolated} interpolated, "
+              f"{missing} missing -> {path}")
+    if args.overlay:
+        paths = [(t, result.trajectories[t.name]) for t in result.targets]
+        image = draw_overlay(result.frame, result.calibration, paths)
+        print(f"overlay: {save_image(image, overlay_path(args.out))}")
+    return 0
+
+
+def run_compare(args: argparse.Namespace) -> int:
+    """``flotsim compare``: print the error table and write the figure."""
+    from flotsim.video.compare import compare_trajectory
+
+    result = compare_trajectory(
+        args.trajectory,
+        args.run_dir,
+        args.body,
+        time_offset=args.time_offset,
+        out_dir=None if args.out is None else Path(args.out),
+        include_interpolated=args.include_interpolated,
+    )
+    print(result.table())
+    print(f"plot: {result.plot}")
+    return 0

@@ -1,0 +1,418 @@
+"""Tracking debris through a video: detection per frame, gap filling, trajectory files.
+
+A trajectory is a table with one row per tracked frame and the columns
+``time,x,y,pixel_u,pixel_v,detected`` (the header of ``TRAJ.csv``, exactly):
+
+``time``
+    Frame index / fps (s), counted from the first frame of the video.
+``x, y``
+    Floor position of the debris (m), flume coordinates of the calibration.
+``pixel_u, pixel_v``
+    Its image position (px): the projection of ``x, y`` through the calibration.
+``detected``
+    1 when the debris was found in that frame, 0 when it was not.
+
+Frames without a detection are kept.  Those in a short gap (at most ``max_gap`` frames with
+a detection on both sides) are filled by linear interpolation: they read ``detected = 0``
+*with* a position.  Frames of longer, leading or trailing gaps read ``detected = 0`` with
+empty position fields.  In memory (:class:`TrackResult`, :func:`read_trajectory`) the table
+carries a derived column ``interpolated`` (0/1) that makes the first kind explicit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from flotsim.errors import UserError
+from flotsim.video.calibration import Calibration, load_calibration
+from flotsim.video.detection import (
+    Detector,
+    MedianBackground,
+    MOG2Background,
+    Target,
+    floor_mask,
+)
+from flotsim.video.reader import VideoReader
+
+#: the columns of a trajectory file, in order (its header, exactly).
+TRAJECTORY_COLUMNS = ("time", "x", "y", "pixel_u", "pixel_v", "detected")
+#: background-subtraction methods of :func:`track_video`.
+BACKGROUND_METHODS = ("none", "median", "mog2")
+#: number of frames sampled for the median background.
+MEDIAN_SAMPLES = 25
+
+
+@dataclass
+class TrackResult:
+    """The outcome of :func:`track_video`.
+
+    Attributes
+    ----------
+    trajectories : dict of str to DataFrame
+        Target name → trajectory (columns :data:`TRAJECTORY_COLUMNS` + ``interpolated``).
+    targets : list of Target
+        The tracked targets, in order.
+    calibration : Calibration
+    fps : float
+        Frame rate used for the times (frames per second).
+    frame_range : tuple of int
+        Indices of the first and last frames tracked.
+    frame : ndarray, shape (rows, cols, 3), uint8
+        The first tracked frame (BGR), the backdrop of the overlay.
+    """
+
+    trajectories: dict[str, pd.DataFrame]
+    targets: list[Target]
+    calibration: Calibration
+    fps: float
+    frame_range: tuple[int, int]
+    frame: np.ndarray
+
+    def counts(self, name: str) -> tuple[int, int, int]:
+        """Frames of target ``name`` that were detected, interpolated and missing."""
+        df = self.trajectories[name]
+        detected = int(df["detected"].sum())
+        interpolated = int(df["interpolated"].sum())
+        return detected, interpolated, len(df) - detected - interpolated
+
+
+def fill_gaps(
+    positions: np.ndarray, detected: np.ndarray, max_gap: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Linearly interpolate runs of at most ``max_gap`` undetected frames.
+
+    Only gaps with a detection on both sides are filled; leading and trailing gaps and gaps
+    longer than ``max_gap`` frames stay NaN.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (n, 2)
+        Positions per frame (m), NaN where not detected.
+    detected : ndarray, shape (n,), bool
+        Whether each frame has a detection.
+    max_gap : int
+        Longest gap (frames) to fill.
+
+    Returns
+    -------
+    filled : ndarray, shape (n, 2)
+        Positions with the short gaps filled.
+    interpolated : ndarray, shape (n,), bool
+        True on the filled frames.
+    """
+    filled = np.array(positions, dtype=float, copy=True)
+    interpolated = np.zeros(len(filled), dtype=bool)
+    hits = np.flatnonzero(detected)
+    for a, b in zip(hits[:-1], hits[1:], strict=True):
+        gap = b - a - 1
+        if 0 < gap <= max_gap:
+            frac = (np.arange(1, gap + 1) / (gap + 1))[:, None]
+            filled[a + 1 : b] = filled[a] + frac * (filled[b] - filled[a])
+            interpolated[a + 1 : b] = True
+    return filled, interpolated
+
+
+def _make_trajectory(
+    indices: np.ndarray,
+    positions: np.ndarray,
+    fps: float,
+    calibration: Calibration,
+    max_gap: int,
+) -> pd.DataFrame:
+    """Trajectory table from per-frame detections (NaN rows = not detected)."""
+    detected = np.all(np.isfinite(positions), axis=1)
+    filled, interpolated = fill_gaps(positions, detected, max_gap)
+    pixels = np.full_like(filled, np.nan)
+    ok = np.all(np.isfinite(filled), axis=1)
+    if ok.any():
+        pixels[ok] = calibration.world_to_pixel(filled[ok])
+    return pd.DataFrame(
+        {
+            "time": indices / fps,
+            "x": filled[:, 0],
+            "y": filled[:, 1],
+            "pixel_u": pixels[:, 0],
+            "pixel_v": pixels[:, 1],
+            "detected": detected.astype(int),
+            "interpolated": interpolated.astype(int),
+        }
+    )
+
+
+def _frame_bounds(start: float, end: float | None, fps: float) -> tuple[int, int | None]:
+    """Indices of the first and last frames with ``start <= time <= end``."""
+    first = max(0, math.ceil(start * fps - 1e-6))
+    last = None if end is None else math.floor(end * fps + 1e-6)
+    return first, last
+
+
+def _check_frame_size(calibration: Calibration, frame: np.ndarray) -> None:
+    """The calibration pixels must lie inside the frame (same resolution as calibrated)."""
+    rows, cols = frame.shape[:2]
+    u, v = calibration.pixel[:, 0], calibration.pixel[:, 1]
+    outside = (u < -1) | (u > cols) | (v < -1) | (v > rows)
+    if outside.any():
+        i = int(np.flatnonzero(outside)[0])
+        raise UserError(
+            f"calibration point {calibration.labels[i] if calibration.labels else i + 1} at "
+            f"pixel ({u[i]:g}, {v[i]:g}) lies outside the {cols} x {rows} video frame; was "
+            "the calibration made at another resolution?"
+        )
+
+
+def _median_background(
+    video: str | Path, first: int, last: int | None, threshold: float
+) -> MedianBackground:
+    """Median of up to :data:`MEDIAN_SAMPLES`·2 frames spread over ``first .. last``."""
+    samples: list[np.ndarray] = []
+    stride = 1
+    with VideoReader(video) as reader:
+        for index, frame in reader.frames(first, last):
+            if (index - first) % stride:
+                continue
+            samples.append(frame)
+            if len(samples) >= 2 * MEDIAN_SAMPLES:
+                samples = samples[::2]
+                stride *= 2
+    return MedianBackground(samples, threshold)
+
+
+def _check_options(
+    start: float, end: float | None, fps: float | None, max_gap: int, min_area: int, opening: int
+) -> None:
+    if not (math.isfinite(start) and start >= 0):
+        raise UserError(f"--start must be a time >= 0 s, got {start:g}")
+    if end is not None and not end > start:
+        raise UserError(f"--end ({end:g} s) must come after --start ({start:g} s)")
+    if fps is not None and not (math.isfinite(fps) and fps > 0):
+        raise UserError(f"--fps must be positive, got {fps:g}")
+    if max_gap < 0:
+        raise UserError(f"--max-gap must be >= 0 frames, got {max_gap}")
+    if min_area < 1:
+        raise UserError(f"--min-area must be >= 1 pixel, got {min_area}")
+    if opening < 0:
+        raise UserError(f"--opening must be >= 0 pixels, got {opening}")
+
+
+def _resolve_targets(targets: list[Target] | None, background: str) -> list[Target]:
+    if background not in BACKGROUND_METHODS:
+        raise UserError(
+            f"unknown background method '{background}' (available: "
+            f"{', '.join(BACKGROUND_METHODS)})"
+        )
+    if not targets:
+        if background == "none":
+            raise UserError("nothing to track: give a colour (--colour or --hsv)")
+        return [Target("foreground", None)]
+    names = [t.name for t in targets]
+    duplicates = sorted({n for n in names if names.count(n) > 1})
+    if duplicates:
+        raise UserError(f"target given twice: {', '.join(duplicates)}")
+    return list(targets)
+
+
+def track_video(
+    video: str | Path,
+    calibration: Calibration | str | Path,
+    targets: list[Target] | None = None,
+    *,
+    start: float = 0.0,
+    end: float | None = None,
+    fps: float | None = None,
+    background: str = "none",
+    bg_threshold: float | None = None,
+    max_gap: int = 5,
+    min_area: int = 20,
+    opening: int = 3,
+    roi: bool = True,
+) -> TrackResult:
+    """Track coloured debris through a video.
+
+    Parameters
+    ----------
+    video : str or Path
+        Video file, or image-sequence pattern (``img_%04d.png``, needs ``fps``).
+    calibration : Calibration or path
+        The perspective calibration, or its TOML file.
+    targets : list of Target, optional
+        The debris to track (see :func:`~flotsim.video.detection.preset_target`); may be
+        omitted with background subtraction, which then tracks the largest moving blob.
+    start, end : float, optional
+        Time window (s from the start of the video) to track; ``end`` None: to the end.
+    fps : float, optional
+        Frame rate (frames per second); default: the container's.
+    background : {'none', 'median', 'mog2'}
+        Background subtraction combined with the colour masks: ``median`` of frames spread
+        over the window (debris must move), or OpenCV's adaptive MOG2 starting from that
+        median.
+    bg_threshold : float, optional
+        Foreground threshold: colour difference (0-255, default 30) for ``median``,
+        ``varThreshold`` (default 16) for ``mog2``.
+    max_gap : int, default 5
+        Longest run of undetected frames filled by linear interpolation.
+    min_area : int, default 20
+        Smallest accepted blob (pixels).
+    opening : int, default 3
+        Size (pixels) of the morphological opening that removes noise (0: none).
+    roi : bool, default True
+        Search only the floor between the walls (and inside the calibration's ``x_range``).
+
+    Returns
+    -------
+    TrackResult
+    """
+    _check_options(start, end, fps, max_gap, min_area, opening)
+    if bg_threshold is not None and not (math.isfinite(bg_threshold) and bg_threshold >= 0):
+        raise UserError(f"--bg-threshold must be >= 0, got {bg_threshold:g}")
+    targets = _resolve_targets(targets, background)
+    if not isinstance(calibration, Calibration):
+        calibration = load_calibration(calibration)
+    with VideoReader(video) as reader:
+        rate = fps if fps is not None else reader.fps
+        if rate is None:
+            raise UserError(f"video {video} has no frame rate: give it with --fps")
+        first, last = _frame_bounds(start, end, rate)
+        model: MedianBackground | MOG2Background | None = None
+        if background == "median":
+            threshold = 30.0 if bg_threshold is None else bg_threshold
+            model = _median_background(video, first, last, threshold)
+        elif background == "mog2":
+            initial = _median_background(video, first, last, 0.0).image
+            model = MOG2Background(16.0 if bg_threshold is None else bg_threshold, initial=initial)
+        indices, found, backdrop, detector = [], {t.name: [] for t in targets}, None, None
+        for index, frame in reader.frames(first, last):
+            if detector is None:
+                _check_frame_size(calibration, frame)
+                mask = floor_mask(calibration, frame.shape[:2]) if roi else None
+                detector = Detector(
+                    targets, calibration, roi=mask, background=model, opening=opening,
+                    min_area=min_area,
+                )
+                backdrop = frame.copy()
+            indices.append(index)
+            for name, pos in detector.detect(frame).items():
+                found[name].append((np.nan, np.nan) if pos is None else pos)
+    if not indices:
+        window = f"{start:g} s to {'the end' if end is None else f'{end:g} s'}"
+        raise UserError(f"video {video} has no frames from {window} (at {rate:g} fps)")
+    idx = np.asarray(indices, dtype=float)
+    trajectories = {
+        name: _make_trajectory(idx, np.asarray(pos, float), rate, calibration, max_gap)
+        for name, pos in found.items()
+    }
+    return TrackResult(
+        trajectories, targets, calibration, rate, (indices[0], indices[-1]), backdrop
+    )
+
+
+def write_trajectory(trajectory: pd.DataFrame, path: str | Path) -> Path:
+    """Write a trajectory CSV with the header ``time,x,y,pixel_u,pixel_v,detected``.
+
+    Parameters
+    ----------
+    trajectory : DataFrame
+        Columns :data:`TRAJECTORY_COLUMNS` (others, such as ``interpolated``, are not
+        written: an interpolated frame is a row with ``detected = 0`` and a position).
+    path : str or Path
+        The CSV file; its directory is created when missing.
+
+    Returns
+    -------
+    Path
+        The file written.  Times and positions have 6 decimals (µs, µm); undetected frames
+        without a position have empty ``x, y, pixel_u, pixel_v`` fields.
+
+    Raises
+    ------
+    UserError
+        When the file cannot be written.
+    """
+    path = Path(path)
+    df = trajectory.loc[:, list(TRAJECTORY_COLUMNS)].copy()
+    df["detected"] = df["detected"].astype(int)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        df.to_csv(path, index=False, float_format="%.6f", na_rep="")
+    except OSError as exc:
+        raise UserError(f"cannot write {path}: {exc}") from exc
+    return path
+
+
+def read_trajectory(path: str | Path) -> pd.DataFrame:
+    """Read a trajectory CSV written by :func:`write_trajectory` (or by hand).
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    DataFrame
+        Columns :data:`TRAJECTORY_COLUMNS` (numeric; missing positions NaN, ``detected``
+        0/1) plus the derived ``interpolated``: 1 on undetected rows that have a position.
+
+    Raises
+    ------
+    UserError
+        Missing or unreadable file, a header that does not start with
+        :data:`TRAJECTORY_COLUMNS`, or ``detected`` values other than 0 and 1.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise UserError(f"trajectory file not found: {path}")
+    try:
+        df = pd.read_csv(path)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise UserError(f"cannot read trajectory file {path}: {reason}") from exc
+    if tuple(df.columns[: len(TRAJECTORY_COLUMNS)]) != TRAJECTORY_COLUMNS:
+        raise UserError(
+            f"trajectory file {path}: the header must be {','.join(TRAJECTORY_COLUMNS)}, "
+            f"got {','.join(map(str, df.columns))}"
+        )
+    for col in ("time", "x", "y", "pixel_u", "pixel_v", "detected"):
+        df[col] = pd.to_numeric(df[col], errors="coerce")
+    if not df["detected"].isin([0, 1]).all():
+        raise UserError(f"trajectory file {path}: column 'detected' must hold 0 or 1 only")
+    df["detected"] = df["detected"].astype(int)
+    has_position = df[["x", "y"]].notna().all(axis=1)
+    df["interpolated"] = ((df["detected"] == 0) & has_position).astype(int)
+    return df
+
+
+def interpolated_rows(trajectory: pd.DataFrame) -> np.ndarray:
+    """Which rows of a trajectory are gap-filled: ``detected = 0`` with a position.
+
+    Parameters
+    ----------
+    trajectory : DataFrame
+        Columns :data:`TRAJECTORY_COLUMNS` (``interpolated`` is used when present).
+
+    Returns
+    -------
+    ndarray, shape (n,), bool
+    """
+    if "interpolated" in trajectory:
+        return trajectory["interpolated"].to_numpy() == 1
+    has_position = trajectory[["x", "y"]].notna().all(axis=1).to_numpy()
+    return (trajectory["detected"].to_numpy() == 0) & has_position
+
+
+def output_paths(out: str | Path, names: list[str]) -> dict[str, Path]:
+    """Trajectory file of each target: ``out`` itself for one target, else
+    ``<stem>_<name><suffix>`` next to it."""
+    out = Path(out)
+    if len(names) == 1:
+        return {names[0]: out}
+    return {name: out.with_name(f"{out.stem}_{name}{out.suffix or '.csv'}") for name in names}
+
+
+def overlay_path(out: str | Path) -> Path:
+    """The overlay image written next to a trajectory file: ``<stem>_overlay.png``."""
+    out = Path(out)
+    return out.with_name(f"{out.stem}_overlay.png")

@@ -1,0 +1,85 @@
+"""Fixtures of the video tests: a rendered synthetic flume experiment and a CLI runner.
+
+Importing this file does not need OpenCV (the calibration and comparison tests run without
+it); the ``flume`` fixture skips its tests when OpenCV is missing.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pytest
+from video_synthetic import (
+    FPS,
+    HEIGHT,
+    N_FRAMES,
+    WIDTH,
+    camera_homography,
+    floor_image,
+    path,
+    render_frame,
+    tape_mark_pixels,
+    write_tape_calibration,
+)
+
+# silence FFmpeg before this process first uses it (as flotsim does for its own first use):
+# the unreadable-video tests would otherwise print "moov atom not found" into the log
+os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
+
+
+@dataclass
+class Flume:
+    """A rendered synthetic experiment."""
+
+    video: Path
+    calibration: Path
+    homography: np.ndarray  # world → pixel, the truth
+    names: tuple[str, ...]
+    frames_dir: Path | None = None
+    tape_pixels: dict = field(default_factory=dict)
+
+    def truth(self, name: str, times: np.ndarray) -> np.ndarray:
+        x, y, _ = path(name, times)
+        return np.column_stack([x, y])
+
+
+@pytest.fixture(scope="session")
+def flume(tmp_path_factory) -> Flume:
+    """An MJPG .avi (512 × 360, 50 fps, 80 frames) with red, green and wood logs, the first
+    20 frames also as lossless PNGs, and a tape-mark calibration clicked with 0.3 px noise."""
+    cv2 = pytest.importorskip("cv2")
+    root = tmp_path_factory.mktemp("flume")
+    h = camera_homography()
+    rng = np.random.default_rng(42)
+    base = floor_image(h)
+    names = ("red", "green", "wood")
+    video = root / "flume.avi"
+    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), FPS, (WIDTH, HEIGHT))
+    assert writer.isOpened()
+    frames_dir = root / "frames"
+    frames_dir.mkdir()
+    for i in range(N_FRAMES):
+        frame = render_frame(h, base, i, names, rng)
+        writer.write(frame)
+        if i < 20:
+            cv2.imwrite(str(frames_dir / f"img_{i:03d}.png"), frame)
+    writer.release()
+    left, right = tape_mark_pixels(h, rng, sigma=0.3)
+    calib = write_tape_calibration(root / "calib.toml", left, right)
+    return Flume(video, calib, h, names, frames_dir, {"left": left, "right": right})
+
+
+@pytest.fixture
+def run_cli(capsys):
+    """Run ``flotsim.cli.main`` and return (exit code, stdout, stderr)."""
+    from flotsim.cli import main
+
+    def run(*argv: str) -> tuple[int, str, str]:
+        code = main([str(a) for a in argv])
+        out, err = capsys.readouterr()
+        return code, out, err
+
+    return run
