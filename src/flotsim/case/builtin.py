@@ -5,7 +5,7 @@ from __future__ import annotations
 from functools import cache
 from pathlib import Path
 
-DEFAULT_CASE = "dam-break-1d"
+DEFAULT_CASE = "xiong2018-case1-D2"
 
 
 def folder() -> Path:

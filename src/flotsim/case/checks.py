@@ -90,3 +90,68 @@ def _check_debris(case: Case) -> None:
         if not _inside(case, body.x, body.y):
             _fail(case.source, key, f"body {body.name!r} at ({body.x}, {body.y}) is outside "
                   "the domain")
+    if s.debris:
+        _check_debris_geometry(case)
+    dm = s.debris_model
+    if dm.kinetic_bed_friction is not None and dm.kinetic_bed_friction > dm.bed_friction:
+        _fail(case.source, "debris_model.kinetic_bed_friction",
+              f"{dm.kinetic_bed_friction} must not exceed debris_model.bed_friction "
+              f"({dm.bed_friction})")
+
+
+def _body_geometry(case: Case):
+    """Shape codes, dims (n, 3), centres and headings (rad) of the case's bodies."""
+    import numpy as np
+
+    from flotsim.dem import SHAPE_CODES
+
+    s = case.spec
+    g = s.grid
+    keys = {"disc": ("radius", "thickness"), "cylinder": ("length", "radius"),
+            "box": ("length", "width", "height")}
+    n = len(s.debris)
+    code = np.array([SHAPE_CODES[b.shape] for b in s.debris], dtype=np.int64)
+    dims = np.zeros((n, 3))
+    for k, b in enumerate(s.debris):
+        for c, key in enumerate(keys[b.shape]):
+            dims[k, c] = getattr(b, key)
+    x = np.array([b.x for b in s.debris], dtype=float)
+    y = np.array([(0.5 * g.width if b.y is None else b.y) if g.y is None else b.y
+                  for b in s.debris], dtype=float)
+    heading = np.radians([b.heading for b in s.debris])
+    return code, dims, x, y, heading
+
+
+def _check_debris_geometry(case: Case) -> None:
+    """Footprints inside the domain, no two bodies (or a body and a structure) overlapping."""
+    import numpy as np
+
+    from flotsim.coupling.geometry import capsule_overlaps, capsule_segments, structure_overlaps
+    from flotsim.dem import capsule, footprint_polygon
+
+    s = case.spec
+    g = s.grid
+    code, dims, x, y, heading = _body_geometry(case)
+    y0, y1 = (0.0, g.width) if g.y is None else g.y
+    poly = footprint_polygon(code, dims, x, y, heading, 16)
+    tol = 1e-9 * max(g.x[1] - g.x[0], y1 - y0)
+    for k, body in enumerate(s.debris):
+        px, py = poly[k, :, 0], poly[k, :, 1]
+        if (px.min() < g.x[0] - tol or px.max() > g.x[1] + tol or py.min() < y0 - tol
+                or py.max() > y1 + tol):
+            _fail(case.source, f"debris[{k}]",
+                  f"body {body.name!r} at ({body.x}, {y[k]:g}) extends beyond the domain "
+                  f"(its footprint spans x {px.min():.4g}..{px.max():.4g} m, y "
+                  f"{py.min():.4g}..{py.max():.4g} m)")
+    half, radius, offset = capsule(code, dims)
+    p, q = capsule_segments(x, y, heading, half, offset)
+    for i, j, depth in capsule_overlaps(p, q, radius):
+        _fail(case.source, f"debris[{j}]",
+              f"body {s.debris[j].name!r} overlaps body {s.debris[i].name!r} at the start "
+              f"(by {depth:.3g} m)")
+    if s.structures and g.y is not None:
+        polygons = [np.array(st.polygon, dtype=float) for st in s.structures]
+        for b, st in structure_overlaps(p, q, radius, polygons):
+            _fail(case.source, f"debris[{b}]",
+                  f"body {s.debris[b].name!r} overlaps structure {s.structures[st].name!r} "
+                  "at the start")

@@ -8,9 +8,8 @@ depth from the outgoing Riemann invariant).  Values may be constant or hydrograp
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit

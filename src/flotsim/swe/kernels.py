@@ -30,10 +30,9 @@ Face arrays (x faces ``[j, i]`` = the face on the west side of cell ``i``; y fac
 from __future__ import annotations
 
 import math
-
-import numpy as np
 import types
 
+import numpy as np
 from numba import get_num_threads, njit, prange
 
 FLUID = 0
