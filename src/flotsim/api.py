@@ -121,10 +121,10 @@ def run(case: Case | str | Path, out: str | Path | None = None, *, overwrite: bo
     """
     if not isinstance(case, Case):
         case = load_case(case)
+    model = build_model(case)  # every input error is raised before anything is written
     out = Path(tempfile.mkdtemp(prefix="flotsim-")) if out is None else Path(out)
     out = prepare_output_dir(out, overwrite)
     (out / "case.toml").write_text(case.text, encoding="utf-8")
-    model = build_model(case)
     flow = getattr(model, "flow", model)
     spec = case.spec
     outputs = _outputs(case, model, out)

@@ -76,7 +76,8 @@ def _add_validate(sub: argparse._SubParsersAction) -> None:
                        description="Run the analytic validation cases (and, with --data, the "
                        "measured data sets), print a table and write a report with plots.")
     p.add_argument("--data", type=Path,
-                   help="folder of measured data sets (e.g. ../shared/data)")
+                   help="folder of measured data sets (default $FLOTSIM_DATA, or "
+                   "../shared/data when present)")
     p.add_argument("--out", type=Path, default=Path("flotsim-validation"),
                    help="report folder (default ./flotsim-validation)")
     p.add_argument("--only", nargs="*", help="run only these validation cases")
@@ -88,7 +89,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
     """``flotsim validate``: exit 0 when every metric passes, 1 otherwise."""
     from flotsim.validation.suite import run_suite
 
-    report = run_suite(data=args.data, out=args.out, only=args.only, overwrite=args.overwrite)
+    report = run_suite(data=args.data, out=args.out, only=args.only, overwrite=args.overwrite,
+                       echo=True)
     print(report.table())
     print(f"\nreport: {report.path}")
     return 0 if report.passed else 1

@@ -56,8 +56,8 @@ def _check_gauges(case: Case) -> None:
         if s.grid.y is not None and gauge.y is None:
             _fail(case.source, f"{key}.y", f"gauge {gauge.name!r} needs y in a 2D case")
         if not _inside(case, gauge.x, gauge.y):
-            _fail(case.source, key, f"gauge {gauge.name!r} at ({gauge.x}, {gauge.y}) is "
-                  "outside the domain")
+            where = f"x = {gauge.x} m" if gauge.y is None else f"({gauge.x}, {gauge.y}) m"
+            _fail(case.source, key, f"gauge {gauge.name!r} at {where} is outside the domain")
 
 
 def _check_structures(case: Case) -> None:

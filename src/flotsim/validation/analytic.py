@@ -68,9 +68,9 @@ def ritter_case(ctx: Context) -> list[Metric]:
     _profile_plot(ctx, "ritter", f"Ritter dam break, t = {t} s (front at {front_exact:.2f} m)",
                   x, h, he)
     return [
-        Metric("ritter", "L1 depth error / h0", l1(h, he) / h0, 2.5e-3),
+        Metric("ritter", "L1 depth error / h0", l1(h, he) / h0, 1e-3),
         Metric("ritter", "L1 velocity error / sqrt(g h0)",
-               l1(m.u[0][he > 1e-2], ue[he > 1e-2]) / np.sqrt(G * h0), 5e-3),
+               l1(m.u[0][he > 1e-2], ue[he > 1e-2]) / np.sqrt(G * h0), 2e-3),
         Metric("ritter", "front (h = 1 mm) position error", abs(_front(x, h, 1e-3) - x_1mm),
                0.15, units="m"),
         Metric("ritter", "relative mass error", abs(m.volume / (h0 * x0 * 1.0) - 1.0), 1e-12),
@@ -92,11 +92,11 @@ def stoker_case(ctx: Context) -> list[Metric]:
     shock = _front(x, h, mid)
     _profile_plot(ctx, "stoker", f"Stoker dam break, t = {t} s", x, h, he)
     return [
-        Metric("stoker", "L1 depth error / h_left", l1(h, he) / hl, 2e-3),
+        Metric("stoker", "L1 depth error / h_left", l1(h, he) / hl, 6e-4),
         Metric("stoker", "middle depth error / h_m",
                abs(float(np.median(h[(x > x0 + 0.3 * um * t) & (x < x0 + 0.7 * s * t)])) - hm)
-               / hm, 2e-3),
-        Metric("stoker", "shock position error", abs(shock - (x0 + s * t)), 0.03, units="m"),
+               / hm, 1e-3),
+        Metric("stoker", "shock position error", abs(shock - (x0 + s * t)), 0.01, units="m"),
     ]
 
 
@@ -207,12 +207,12 @@ def thacker_case(ctx: Context) -> list[Metric]:
         _, he, _, _ = analytic.thacker_planar(xx, yy, m.time, a=a, h0=h0, eta=eta)
         err = l1(m.depth, he) * grid.nx * grid.ny * dx * dx / v0  # volume-normalised
         metrics.append(Metric("thacker", f"L1 depth error x area / volume at t = {frac} T",
-                              err, 0.06))
+                              err, 0.025))
         # centre of mass of the lens against the exact one (moving shoreline)
         cx = float((m.depth * xx).sum() / m.depth.sum())
         cx_e = float((he * xx).sum() / he.sum())
         metrics.append(Metric("thacker", f"centre-of-mass x error at t = {frac} T",
-                              abs(cx - cx_e), 0.02, units="m"))
+                              abs(cx - cx_e), 5e-3, units="m"))
         if ctx.plotting and frac == 1.0:
             j = grid.ny // 2
             _profile_plot(ctx, "thacker", "Thacker planar oscillation, y = 0, t = T",
@@ -247,8 +247,8 @@ def bump_jump_case(ctx: Context) -> list[Metric]:
     away = np.abs(x - xs) > 0.5
     return [
         Metric("bump_jump", "L1 depth error away from the jump / h_out",
-               l1(h[away], he[away]) / h_out, 5e-3),
-        Metric("bump_jump", "jump position error", abs(jump - xs), 2.5 * dx, units="m"),
+               l1(h[away], he[away]) / h_out, 2e-4),
+        Metric("bump_jump", "jump position error", abs(jump - xs), 2.0 * dx, units="m"),
         Metric("bump_jump", "max |q - 0.18| / 0.18 away from the jump at steady state",
                float(np.abs(qx[away] - q).max() / q), 1e-2),
         Metric("bump_jump", "relative mass imbalance (in - out - storage) over the run",
@@ -274,9 +274,9 @@ def manning_case(ctx: Context) -> list[Metric]:
                   x, h, np.full_like(x, hn))
     return [
         Metric("manning", "max |h - h_n| / h_n over the middle half",
-               float(np.abs(h[middle] - hn).max() / hn), 2e-3),
+               float(np.abs(h[middle] - hn).max() / hn), 1e-3),
         Metric("manning", "max |q - q_in| / q_in over the middle half",
-               float(np.abs(m.discharge[0][0][middle] - q).max() / q), 2e-3),
+               float(np.abs(m.discharge[0][0][middle] - q).max() / q), 1e-5),
     ]
 
 
