@@ -146,11 +146,12 @@ def building_case(ctx: Context) -> list[Metric]:
     t_model, h_model = rec.series()
     h_data = [data.iloc[:, k + 1].to_numpy(dtype=float) for k in range(6)]
     ok = [np.isfinite(h) for h in h_data]
+    t_obs = [t_data[m] for m in ok]
+    h_obs = [h[m] for h, m in zip(h_data, ok, strict=True)]
     _gauge_plot(ctx, "building", "Dam break against an isolated building", names, t_model,
-                h_model, [t_data[m] for m in ok], [h[m] for h, m in zip(h_data, ok)])
-    return _gauge_metrics("building", names, t_model, h_model, [t_data[m] for m in ok],
-                          [h[m] for h, m in zip(h_data, ok)],
-                                                    # G1, G2 sit upstream of the building where the reflected jump
+                h_model, t_obs, h_obs)
+    return _gauge_metrics("building", names, t_model, h_model, t_obs, h_obs,
+                          # G1, G2 sit upstream of the building where the reflected jump
                           # stays too far downstream after ~5 s (see the report's plot)
                           rms_max=[0.08, 0.08, 0.04, 0.05, 0.05, 0.02],
                           peak_max=[0.08, 0.08, 0.05, 0.06, 0.08, 0.02])

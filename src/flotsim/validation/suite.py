@@ -69,7 +69,8 @@ class Report:
         header = ("case", "metric", "value", "threshold", "pass")
         rows = [header, *self.rows()]
         widths = [max(len(r[k]) for r in rows) for k in range(5)]
-        lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
+        lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
+                 for r in rows]
         lines.insert(1, "  ".join("-" * w for w in widths))
         n_fail = sum(not m.passed for m in self.metrics)
         n_skip = sum(o.skipped is not None for o in self.outcomes)
