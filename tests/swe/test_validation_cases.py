@@ -40,7 +40,8 @@ def test_measured_case(name, data_dir):
 def test_registry_has_the_issue_cases():
     for name in ("ritter", "stoker", "lake_at_rest_1d", "lake_at_rest_2d", "order", "thacker",
                  "bump_jump", "manning", "closed_box", "uniform_2d_equals_1d", "building",
-                 "sill", "radial", "column_force"):
+                 "sill", "radial", "column_force", "eddy_viscosity",
+                 "structure_force", "momentum_source"):
         assert name in CASES
 
 

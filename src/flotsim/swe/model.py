@@ -249,11 +249,12 @@ class ShallowWaterModel:
             self._speed_ratio = self._kernels[2](
                 self._eta, self._qx, self._qy, self._z, self._kind, self.grid.dx,
                 self.grid.dy, p.gravity, p.dry_depth, not self.grid.one_dimensional)
-        dt = cfl / self._speed_ratio if self._speed_ratio > 0.0 else np.inf
+        rate = self._speed_ratio
         if p.eddy_viscosity > 0.0:
+            # advection and explicit diffusion together: cfl / (max (|u|+c)/dx + 2 d nu/dx^2)
             dims = 1 if self.grid.one_dimensional else 2
-            dt = min(dt, 0.5 * self.grid.dx**2 / (dims * p.eddy_viscosity))
-        return dt
+            rate += 2.0 * dims * p.eddy_viscosity / self.grid.dx**2
+        return cfl / rate if rate > 0.0 else np.inf
 
     def _fill_ghosts(self) -> None:
         p = self.parameters

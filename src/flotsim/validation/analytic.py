@@ -358,3 +358,42 @@ def momentum_source_case(ctx: Context) -> list[Metric]:
         Metric("momentum_source", "relative mass error", abs(m.volume / (0.5 * 100.0) - 1.0),
                1e-13),
     ]
+
+
+@validation_case("eddy_viscosity", "Viscous decay of a shear flow, u = u0 cos(pi y / W) "
+                 "(constant eddy viscosity)")
+def eddy_viscosity_case(ctx: Context) -> list[Metric]:
+    nu, width, u0, h0 = 0.01, 1.0, 0.05, 0.5
+    grid = Grid(0.0, 0.2, 0.0, width, 0.01)
+    _, yy = grid.centres()
+    m = ShallowWaterModel(grid, np.zeros((grid.ny, grid.nx)),
+                          SWEParameters(eddy_viscosity=nu, limiter="vanleer"),
+                          {"west": Boundary("open"), "east": Boundary("open")})
+    m.set_state(np.full((grid.ny, grid.nx), h0), u0 * np.cos(np.pi * yy / width))
+    t = 2.0
+    run_to(m, t, 0.5)
+    exact = u0 * np.cos(np.pi * yy / width) * np.exp(-nu * (np.pi / width) ** 2 * t)
+    return [Metric("eddy_viscosity", "max |u - u_exact| / u0 at t = 2 s (decay 18 %)",
+                   float(np.abs(m.u - exact).max() / u0), 1e-4)]
+
+
+@validation_case("structure_force", "Hydrostatic force of a lake at rest on a structure")
+def structure_force_case(ctx: Context) -> list[Metric]:
+    from flotsim.swe.structures import Structure
+
+    h0, rho, g = 0.3, 1000.0, 9.81
+    grid = Grid(0.0, 2.0, 0.0, 1.0, 0.02)
+    block = Structure("block", np.array([[-0.1, 0.2], [0.5, 0.2], [0.5, 0.8], [-0.1, 0.8]]))
+    pier = Structure("pier", np.array([[1.2, 0.4], [1.4, 0.4], [1.4, 0.6], [1.2, 0.6]]))
+    m = ShallowWaterModel(grid, np.zeros((grid.ny, grid.nx)), SWEParameters(g),
+                          structures=[block, pier])
+    m.set_state(np.full((grid.ny, grid.nx), h0))
+    m.update_diagnostics()
+    f = m.structure_forces()
+    exact = -0.5 * rho * g * h0 * h0 * 0.6  # only the block's east face (0.6 m) is wet
+    return [
+        Metric("structure_force", "|F_x - (-rho g h^2 / 2 * 0.6 m)| / |F| (block on a wall)",
+               abs(f[0, 0] - exact) / abs(exact), 1e-12),
+        Metric("structure_force", "|F| on a free-standing pier / (rho g h^2 / 2 * 0.2 m)",
+               float(np.hypot(*f[1])) / (0.5 * rho * g * h0 * h0 * 0.2), 1e-12),
+    ]
