@@ -37,6 +37,9 @@ from numba import get_num_threads, njit, prange
 
 FLUID = 0
 SOLID = 1
+#: fast-math flags of the hot kernels: reassociation, contraction, reciprocal and fast
+#: functions, but not no-NaN / no-Inf, so the blow-up checks keep working
+FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
 TRANSMISSIVE = 2
 PRESCRIBED = 3
 #: prescribed discharge: the mass flux through the face is the prescribed one exactly
@@ -154,7 +157,7 @@ def _velocity(q, h, h_dry):
     return q / h if h > h_dry else 0.0
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FAST)
 def predictor(eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter, two_d, source_x, source_y,
               manning, h_half, u_half, v_half, sx_h, sx_z, sx_u, sx_v, sy_h, sy_z, sy_u, sy_v):
     """MUSCL-Hancock step 1: limited slopes and the half-step predictor.
@@ -453,7 +456,7 @@ def _y_face(j, i, h_half, u_half, v_half, z, kind, sy_h, sy_z, sy_u, sy_v, g, ta
     return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def _y_face_row(j, nx2, h_half, u_half, v_half, z, kind, sy_h, sy_z, sy_u, sy_v, g,
                 tangential, viscosity, dy, out, wall_y, write_wall):
     """Fill ``out[0:6, :]`` with the fluxes and face data of the y faces south of row ``j``.
@@ -477,7 +480,7 @@ def _y_face_row(j, nx2, h_half, u_half, v_half, z, kind, sy_h, sy_z, sy_u, sy_v,
     return outflow
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FAST)
 def corrector(eta, qx, qy, z, kind, h_half, u_half, v_half,
               sx_h, sx_z, sx_u, sx_v, sy_h, sy_z, sy_u, sy_v,
               source_x, source_y, dt, dx, dy, g, h_dry, manning, tangential, viscosity,
@@ -654,7 +657,7 @@ def _serial_twin(dispatcher, name: str):
     twin = types.FunctionType(f.__code__.replace(co_name=name, co_qualname=name), f.__globals__,
                               name, f.__defaults__, f.__closure__)
     twin.__doc__ = f.__doc__
-    return njit(cache=True)(twin)
+    return njit(cache=True, fastmath=dispatcher.targetoptions.get("fastmath", False))(twin)
 
 
 predictor_serial = _serial_twin(predictor, "predictor_serial")
