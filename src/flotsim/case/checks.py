@@ -135,14 +135,17 @@ def _check_debris_geometry(case: Case) -> None:
     y0, y1 = (0.0, g.width) if g.y is None else g.y
     poly = footprint_polygon(code, dims, x, y, heading, 16)
     tol = 1e-9 * max(g.x[1] - g.x[0], y1 - y0)
-    for k, body in enumerate(s.debris):
-        px, py = poly[k, :, 0], poly[k, :, 1]
-        if (px.min() < g.x[0] - tol or px.max() > g.x[1] + tol or py.min() < y0 - tol
-                or py.max() > y1 + tol):
-            _fail(case.source, f"debris[{k}]",
-                  f"body {body.name!r} at ({body.x}, {y[k]:g}) extends beyond the domain "
-                  f"(its footprint spans x {px.min():.4g}..{px.max():.4g} m, y "
-                  f"{py.min():.4g}..{py.max():.4g} m)")
+    lo = poly.min(axis=1)
+    hi = poly.max(axis=1)
+    out = ((lo[:, 0] < g.x[0] - tol) | (hi[:, 0] > g.x[1] + tol) | (lo[:, 1] < y0 - tol)
+           | (hi[:, 1] > y1 + tol))
+    if np.any(out):
+        k = int(np.argmax(out))
+        body = s.debris[k]
+        _fail(case.source, f"debris[{k}]",
+              f"body {body.name!r} at ({body.x}, {y[k]:g}) extends beyond the domain "
+              f"(its footprint spans x {lo[k, 0]:.4g}..{hi[k, 0]:.4g} m, y "
+              f"{lo[k, 1]:.4g}..{hi[k, 1]:.4g} m)")
     half, radius, offset = capsule(code, dims)
     p, q = capsule_segments(x, y, heading, half, offset)
     for i, j, depth in capsule_overlaps(p, q, radius):

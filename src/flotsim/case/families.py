@@ -3,7 +3,7 @@
 Table 2 of the paper lists six tests (upstream level 0.2 / 0.3 / 0.4 m behind the gate at
 x = 5.5 m, downstream level 0 or 0.1 m) and the logs of Table 1 used in each, 18 combinations
 in all.  Each becomes ``xiong2018-case<k>-D<j>`` (1D flume, 1 cm cells) and
-``xiong2018-case<k>-D<j>-2d`` (the full 35.5 m x 1 m flume in plan view, 2 cm cells).
+``xiong2018-case<k>-D<j>-2d`` (the full 35.5 m x 1 m flume in plan view, 2.5 cm cells).
 
 The paper does not give everything a run needs; the values chosen here are assumptions,
 written as comments into every generated case file:
@@ -67,7 +67,7 @@ def xiong_case(case: int, debris: str, two_d: bool = False) -> str:
     debris : str
         Log of Table 1 (``D1`` ... ``D4``) used in that test.
     two_d : bool
-        Plan-view 2D run (2 cm cells) instead of the 1D flume (1 cm cells).
+        Plan-view 2D run (2.5 cm cells) instead of the 1D flume (1 cm cells).
     """
     up, down, logs = CASES[case]
     if debris not in logs:

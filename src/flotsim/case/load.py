@@ -106,7 +106,7 @@ def from_dict(data: dict, base_dir: Path | str = ".", source: str = "<dict>",
     try:
         spec = CaseSchema.model_validate(data)
     except ValidationError as exc:
-        raise _case_error(exc, source, text) from None
+        raise _case_error(exc, source, text, data) from None
     if text is None:
         text = _to_toml(spec.model_dump(exclude_none=True))
     case = Case(spec=spec, base_dir=Path(base_dir), source=source, text=text)
@@ -116,7 +116,21 @@ def from_dict(data: dict, base_dir: Path | str = ".", source: str = "<dict>",
     return case
 
 
-def _case_error(exc: ValidationError, source: str, text: str | None) -> CaseError:
+def _item_name(data: dict | None, loc: tuple) -> str | None:
+    """Name of the named list entry (``debris``, ``gauges``, ``structures``) an error is in."""
+    if not isinstance(data, dict) or len(loc) < 2 or not isinstance(loc[1], int):
+        return None
+    items = data.get(loc[0])
+    if loc[0] not in ("debris", "gauges", "structures") or not isinstance(items, list):
+        return None
+    if 0 <= loc[1] < len(items) and isinstance(items[loc[1]], dict):
+        name = items[loc[1]].get("name")
+        return name if isinstance(name, str) else None
+    return None
+
+
+def _case_error(exc: ValidationError, source: str, text: str | None,
+                data: dict | None = None) -> CaseError:
     err = exc.errors()[0]
     loc = _clean_loc(err["loc"])
     key = format_key(loc)
@@ -129,7 +143,10 @@ def _case_error(exc: ValidationError, source: str, text: str | None) -> CaseErro
     line = locate(text, loc) if text else None
     where = f" (line {line})" if line else ""
     more = f" (+{len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
-    return CaseError(f"{source}: {key}: {msg}{where}{more}", key=key)
+    name = _item_name(data, loc)
+    kind = {"debris": "body", "gauges": "gauge", "structures": "structure"}.get(loc[0], "")
+    who = f"{kind} {name!r}: " if name else ""
+    return CaseError(f"{source}: {key}: {who}{msg}{where}{more}", key=key)
 
 
 def _clean_loc(loc: tuple) -> tuple:

@@ -564,8 +564,8 @@ def corrector(eta, qx, qy, z, kind, h_half, u_half, v_half,
                     d_qy += (north[2, i] - south[2, i]) / dy
                     s_y = -g * 0.5 * (south[4, i] + north[3, i]) * (north[5, i] - south[5, i]) / dy
                 e_new = eta[j, i] - dt * d_eta
-                qx_new = qx[j, i] - dt * d_qx + dt * (s_x + source_x[j, i])
-                qy_new = qy[j, i] - dt * d_qy + dt * (s_y + source_y[j, i])
+                qx_new = qx[j, i] - dt * d_qx + dt * s_x
+                qy_new = qy[j, i] - dt * d_qy + dt * s_y
                 zc = z[j, i]
                 h_new = e_new - zc
                 if not (h_new == h_new and qx_new == qx_new and qy_new == qy_new
@@ -588,6 +588,10 @@ def corrector(eta, qx, qy, z, kind, h_half, u_half, v_half,
                     factor = friction_factor(qx_new, qy_new, h_new, dt, g, manning)
                     qx_new *= factor
                     qy_new *= factor
+                if h_new > h_dry:
+                    # the external source after friction: the flow gains exactly dt * S_p
+                    qx_new += dt * source_x[j, i]
+                    qy_new += dt * source_y[j, i]
                 eta[j, i] = e_new
                 qx[j, i] = qx_new
                 qy[j, i] = qy_new

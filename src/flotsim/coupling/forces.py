@@ -1,0 +1,479 @@
+"""Fluid forces on the bodies: buoyancy, hydrostatic and hydrodynamic pressure (Eqs. 4-6).
+
+For every active body (compiled loop over bodies, no Python per body):
+
+**Buoyancy and grounding (Eq. 4).**  The depth ``h_c`` at the body centre decides: a body
+lighter than water floats where ``h_c >= d`` (``d`` its equilibrium draft, Archimedes); there
+the buoyancy ``rho g V_sub`` carries its weight and its bottom lies at ``eta_c - d``.  Otherwise
+it is grounded: its bottom is on the bed and the bed carries
+``N = m g - rho g V_sub(h_c) >= 0`` (the formula of :func:`flotsim.dem.bed_normal_load`),
+which sets the Coulomb bed friction in the DEM.
+
+**Pressure on the faces (Eqs. 5-6).**  ``p = rho g z + rho (beta u - w)^2`` with ``z`` the
+depth below the local surface:
+
+* *hydrostatic part*: the footprint is cut into ``n`` strips along x (and, in 2D, along y);
+  the ray of each strip enters the footprint at a back point and leaves at a front point
+  (the geometry of :func:`flotsim.dem.face_points`, evaluated inside the kernel).  The wetted
+  height there is ``s = eta(point) - z_bottom`` (clipped to [0, body height]; 0 where the
+  point is dry), and the strip carries ``rho g (s_B^2 - s_F^2) / 2`` per unit width.  Summed
+  over the strips this is the x (y) component of the integral of ``rho g z`` over the wetted
+  surface, so a depth gradient pushes the body (for a floating body
+  ``-rho g V_sub grad(eta)``), and a lake at rest gives exactly equal back and front
+  pressures;
+* *dynamic part*: along the direction ``e`` of the relative flow ``beta u_c - w`` at the body
+  centre, strips with the relative velocity ``q = (beta u(point) - w(point)) . e`` sampled on
+  the exposed (back) face push with ``c rho q^2 s b``, and a reversed flow (``q < 0``) on the
+  front face pushes back.  ``w(point)`` includes the yaw rate, so a turning log is damped.
+  ``c = 1`` for Eq. (5) (``force_model = "pressure"``) and ``c = C_d / 2`` for the drag law
+  ``C_d rho |u_r| u_r A / 2`` (``force_model = "drag"``).  A body at rest in a uniform stream
+  is thus dragged by ``m dw/dt = c rho (beta u - w)|beta u - w| S`` with ``S`` its submerged
+  projected area;
+* *yaw torque* from the same strip forces at their points.
+
+For a log (cylinder) the strip areas are scaled so that their sum is the exact projected area
+of the wetted log (side rectangle and circular end segment,
+:func:`flotsim.dem.submerged_face_area`).
+
+**Integration over a flow step.**  The DEM holds the fluid force constant over the flow step
+``dt``.  The dynamic force is the one that, under a frozen flow, gives the impulse of the
+exact solution of ``m dw/dt = k |r| r`` (``r = beta u - w``):
+``F_eff = F(w) / (1 + k |r| dt / m)`` with ``k |r| = (dF/dw) / 2`` summed over the strips;
+this is exact for the quadratic law, unconditionally stable for light bodies in fast flows,
+and never makes a body overtake the flow.  The yaw part is treated the same way with the
+moment of inertia.  The force returned is the one the DEM applies, so the counter-force given
+to the flow balances the bodies' momentum gain exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+from numpy.typing import NDArray
+
+from flotsim.coupling.sampling import FlowArrays, sample_point
+from flotsim.dem import SHAPE_CYLINDER, SHAPE_DISC, BodyState
+
+__all__ = ["FluidForces", "body_height", "face_geometry", "face_ray", "fluid_forces",
+           "force_kernel"]
+
+
+@dataclass
+class FluidForces:
+    """Fluid forces on the bodies for one flow step (arrays of shape (n,) unless noted).
+
+    Attributes
+    ----------
+    force : ndarray, shape (n, 2)
+        Horizontal fluid force (N) held constant over the step (0 for inactive bodies).
+    torque : ndarray
+        Yaw torque (N m).
+    bed_load : ndarray
+        Normal load on the bed (N), > 0 for grounded bodies.
+    grounded : ndarray of bool
+        Resting on the bed (the local depth is below the floating draft).
+    immersion : ndarray
+        Immersed height of the body at its centre (m): the draft when floating, the depth when
+        grounded (reported as ``draft`` in the outputs).
+    depth : ndarray
+        Water depth at the body centre (m).
+    dynamic : ndarray, shape (n, 2)
+        Dynamic (velocity) part of ``force`` (N), after the step factor.
+    """
+
+    force: NDArray[np.float64]
+    torque: NDArray[np.float64]
+    bed_load: NDArray[np.float64]
+    grounded: NDArray[np.bool_]
+    immersion: NDArray[np.float64]
+    depth: NDArray[np.float64]
+    dynamic: NDArray[np.float64]
+
+
+@njit(cache=True)
+def _segment_area(radius, depth):
+    """Area (m^2) of a circle of ``radius`` below a chord ``depth`` above its bottom."""
+    if depth <= 0.0:
+        return 0.0
+    if depth >= 2.0 * radius:
+        return math.pi * radius * radius
+    q = 1.0 - depth / radius
+    return radius * radius * (math.acos(q) - q * math.sqrt(max(1.0 - q * q, 0.0)))
+
+
+@njit(cache=True)
+def _height(code, d0, d1, d2):
+    if code == SHAPE_DISC:
+        return d1
+    if code == SHAPE_CYLINDER:
+        return 2.0 * d1
+    return d2
+
+
+@njit(cache=True)
+def _area_factor(code, d0, d1, heading, ex, ey, s):
+    """Exact wetted projected area of a log over (projected width x wetted height), 1 else."""
+    if code != SHAPE_CYLINDER or s <= 0.0:
+        return 1.0
+    alpha = math.atan2(ey, ex) - heading
+    sa = abs(math.sin(alpha))
+    ca = abs(math.cos(alpha))
+    b = d0 * sa + 2.0 * d1 * ca
+    if b <= 0.0:
+        return 1.0
+    s = min(s, 2.0 * d1)
+    return (d0 * sa * s + _segment_area(d1, s) * ca) / (b * s)
+
+
+@njit(cache=True)
+def _footprint(code, d0, d1, d2):
+    """Plan-view footprint (length along the heading, width across), m."""
+    if code == SHAPE_DISC:
+        return 2.0 * d0, 2.0 * d0
+    if code == SHAPE_CYLINDER:
+        return d0, 2.0 * d1
+    return d0, d1
+
+
+@njit(cache=True)
+def face_geometry(code, d0, d1, d2, heading, ex, ey, n_pts):
+    """Strip layout of a footprint seen along the unit direction ``(ex, ey)``.
+
+    Returns ``(strip, dbx, dby, nbx, nby)``: the strip width B/n (m) and the direction and
+    its normal ``(-ey, ex)`` in the body frame (axis 0 along the heading).  Same geometry as
+    :func:`flotsim.dem.face_points` (the test suite checks they agree).
+    """
+    length, width = _footprint(code, d0, d1, d2)
+    if code == SHAPE_DISC:
+        return 2.0 * d0 / n_pts, 1.0, 0.0, 0.0, 1.0
+    ch = math.cos(heading)
+    sh = math.sin(heading)
+    nx = -ey
+    ny = ex
+    dbx = ex * ch + ey * sh
+    dby = -ex * sh + ey * ch
+    nbx = nx * ch + ny * sh
+    nby = -nx * sh + ny * ch
+    b = length * abs(dby) + width * abs(dbx)
+    return b / n_pts, dbx, dby, nbx, nby
+
+
+@njit(cache=True)
+def face_ray(code, d0, d1, d2, strip, dbx, dby, nbx, nby, k, n_pts):
+    """Lateral offset (m) of strip ``k`` and where its ray enters and leaves the footprint.
+
+    Returns ``(offset, t_in, t_out)``: the strip centre line is ``c + offset n + t e``; the
+    back (upstream) face point is at ``t_in``, the front point at ``t_out`` (m).
+    """
+    b = strip * n_pts
+    s = -0.5 * b + (k + 0.5) * strip
+    if code == SHAPE_DISC:
+        t_out = math.sqrt(max(d0 * d0 - s * s, 0.0))
+        return s, -t_out, t_out
+    length, width = _footprint(code, d0, d1, d2)
+    hl = 0.5 * length
+    hw = 0.5 * width
+    ox = s * nbx
+    oy = s * nby
+    t_in = -np.inf
+    t_out = np.inf
+    if abs(dbx) > 1e-14:
+        ta = (-hl - ox) / dbx
+        tb = (hl - ox) / dbx
+        t_in = max(t_in, min(ta, tb))
+        t_out = min(t_out, max(ta, tb))
+    if abs(dby) > 1e-14:
+        ta = (-hw - oy) / dby
+        tb = (hw - oy) / dby
+        t_in = max(t_in, min(ta, tb))
+        t_out = min(t_out, max(ta, tb))
+    if t_in > t_out:
+        t_in = 0.0
+        t_out = 0.0
+    return s, t_in, t_out
+
+
+@njit(cache=True)
+def _volume_below(code, d0, d1, d2, level):
+    """Volume (m^3) of a body below ``level`` (m) above its bottom."""
+    if level <= 0.0:
+        return 0.0
+    if code == SHAPE_DISC:
+        return math.pi * d0 * d0 * min(level, d1)
+    if code == SHAPE_CYLINDER:
+        return d0 * _segment_area(d1, level)
+    return d0 * d1 * min(level, d2)
+
+
+@njit(cache=True, inline="always")
+def _wetted(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, px, py, z_bottom,
+            top):
+    """Wetted height (m) of a face at a point and the flow velocity there."""
+    e, b, uu, vv, w = sample_point(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
+                                   px, py)
+    if w <= 0.0:
+        return 0.0, 0.0, 0.0
+    s = e - z_bottom
+    if s < 0.0:
+        s = 0.0
+    elif s > top:
+        s = top
+    return s, uu, vv
+
+
+@njit(cache=True)
+def _hydrostatic(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
+                 code, d0, d1, d2, xc, yc, th, ex, ey, n_pts, z_bottom, top, s_c, half_rg):
+    """Hydrostatic force along ``(ex, ey)`` (N) and its yaw torque (N m) from strip rays."""
+    strip, dbx, dby, nbx, nby = face_geometry(code, d0, d1, d2, th, ex, ey, n_pts)
+    fac = _area_factor(code, d0, d1, th, ex, ey, s_c) * strip * half_rg
+    nx_ = -ey
+    ny_ = ex
+    f = 0.0
+    tq = 0.0
+    for k in range(n_pts):
+        off, t_in, t_out = face_ray(code, d0, d1, d2, strip, dbx, dby, nbx, nby, k, n_pts)
+        px = xc + off * nx_
+        py = yc + off * ny_
+        sb, _, _ = _wetted(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
+                           px + t_in * ex, py + t_in * ey, z_bottom, top)
+        sf, _, _ = _wetted(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
+                           px + t_out * ex, py + t_out * ey, z_bottom, top)
+        df = (sb - sf) * (sb + sf) * fac
+        f += df
+        tq += off * df
+    return f, tq
+
+
+@njit(cache=True)
+def _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
+                shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
+                active, n_pts, rho, g, beta, c_dyn, dt,
+                force, torque, dynamic, bed_load, grounded, immersion, depth):
+    """Fluid force, torque, bed load and grounding of body ``i`` (see the module docstring)."""
+    force[i, 0] = 0.0
+    force[i, 1] = 0.0
+    dynamic[i, 0] = 0.0
+    dynamic[i, 1] = 0.0
+    torque[i] = 0.0
+    bed_load[i] = 0.0
+    grounded[i] = False
+    immersion[i] = 0.0
+    depth[i] = 0.0
+    if not active[i]:
+        return
+    code = shape[i]
+    d0 = dims[i, 0]
+    d1 = dims[i, 1]
+    d2 = dims[i, 2]
+    top = _height(code, d0, d1, d2)
+    xc = x[i]
+    yc = y[i]
+    th = heading[i]
+    eta_c, bed_c, uc, vc, wet_c = sample_point(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny,
+                                               one_d, h_dry, xc, yc)
+    h_c = eta_c - bed_c if wet_c > 0.0 else 0.0
+    if h_c < 0.0:
+        h_c = 0.0
+    depth[i] = h_c
+    floats = density[i] < rho and h_c >= draft[i]
+    if floats:
+        z_bottom = eta_c - draft[i]
+    else:
+        z_bottom = bed_c
+        grounded[i] = True
+        load = g * (mass[i] - rho * _volume_below(code, d0, d1, d2, min(h_c, draft[i])))
+        bed_load[i] = load if load > 0.0 else 0.0
+    s_c = min(max(eta_c - z_bottom, 0.0), top) if wet_c > 0.0 else 0.0
+    immersion[i] = s_c
+    half_rg = 0.5 * rho * g
+    # ---- hydrostatic part: x rays (and y rays in 2D)
+    fx, tqx = _hydrostatic(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
+                           code, d0, d1, d2, xc, yc, th, 1.0, 0.0, n_pts, z_bottom, top, s_c,
+                           half_rg)
+    fy = 0.0
+    tqy = 0.0
+    if not one_d:
+        fy, tqy = _hydrostatic(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
+                               code, d0, d1, d2, xc, yc, th, 0.0, 1.0, n_pts, z_bottom, top,
+                               s_c, half_rg)
+    # a force F e at c + o n + t e (n = (-e_y, e_x)) has the torque o (n x e) F = -o F
+    tq = -tqx - tqy
+    # ---- dynamic part along the relative flow at the centre
+    wu = u[i]
+    wv = 0.0 if one_d else v[i]
+    om = 0.0 if one_d else omega[i]
+    rx = beta * uc - wu
+    ry = 0.0 if one_d else beta * vc - wv
+    rn = math.sqrt(rx * rx + ry * ry)
+    if rn > 0.0:
+        ex = rx / rn
+        ey = ry / rn
+    else:
+        ex = 1.0
+        ey = 0.0
+    if one_d:
+        ex = -1.0 if rx < 0.0 else 1.0
+        ey = 0.0
+    strip, dbx, dby, nbx, nby = face_geometry(code, d0, d1, d2, th, ex, ey, n_pts)
+    fac = _area_factor(code, d0, d1, th, ex, ey, s_c) * strip * c_dyn * rho
+    pd = 0.0  # dynamic force along e
+    td = 0.0  # dynamic torque
+    gain = 0.0  # sum over strips of d(force)/d(velocity)
+    gain_rot = 0.0
+    for k in range(n_pts):
+        off, t_in, t_out = face_ray(code, d0, d1, d2, strip, dbx, dby, nbx, nby, k, n_pts)
+        for side in range(2):
+            t = t_in if side == 0 else t_out
+            px = xc - off * ey + t * ex
+            py = yc + off * ex + t * ey
+            s, uu, vv = _wetted(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
+                                px, py, z_bottom, top)
+            if s <= 0.0:
+                continue
+            qrx = beta * uu - (wu - om * (py - yc))
+            qry = 0.0 if one_d else beta * vv - (wv + om * (px - xc))
+            q = qrx * ex + qry * ey
+            if (side == 0 and q <= 0.0) or (side == 1 and q >= 0.0):
+                continue
+            df = fac * s * q * abs(q)
+            lever = (px - xc) * ey - (py - yc) * ex
+            pd += df
+            td += lever * df
+            slope = 2.0 * fac * s * abs(q)
+            gain += slope
+            gain_rot += slope * lever * lever
+    a_t = 1.0 / (1.0 + 0.5 * gain * dt / mass[i])
+    a_r = 1.0 / (1.0 + 0.5 * gain_rot * dt / inertia[i])
+    dyn_x = a_t * pd * ex
+    dyn_y = a_t * pd * ey
+    if one_d:
+        dynamic[i, 0] = dyn_x
+        force[i, 0] = fx + dyn_x
+        return
+    dynamic[i, 0] = dyn_x
+    dynamic[i, 1] = dyn_y
+    force[i, 0] = fx + dyn_x
+    force[i, 1] = fy + dyn_y
+    torque[i] = tq + a_r * td
+
+
+@njit(cache=True)
+def force_kernel_serial(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
+                        shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
+                        active, n_pts, rho, g, beta, c_dyn, dt,
+                        force, torque, dynamic, bed_load, grounded, immersion, depth):
+    """:func:`force_kernel` in one thread (faster for a few bodies)."""
+    for i in range(x.shape[0]):
+        _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
+                    shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
+                    active, n_pts, rho, g, beta, c_dyn, dt,
+                    force, torque, dynamic, bed_load, grounded, immersion, depth)
+
+
+@njit(cache=True, parallel=True)
+def force_kernel(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
+                 shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
+                 active, n_pts, rho, g, beta, c_dyn, dt,
+                 force, torque, dynamic, bed_load, grounded, immersion, depth):
+    """Fluid force and torque on every active body for a flow step ``dt`` (see module doc).
+
+    Parameters
+    ----------
+    eta, z, qx, qy, kind : ndarray, shape (ny + 2, nx + 2)
+        Padded flow state (:class:`flotsim.coupling.sampling.FlowArrays`).
+    x0, y0, dx, dy : float
+        Grid origin and cell sizes (m).
+    nx, ny : int
+    one_d : bool
+        1D run: forces along x only, no torque.
+    h_dry : float
+        Dry depth (m).
+    shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft, active :
+        Body arrays (:class:`flotsim.dem.BodyState`), shape (n,) or (n, 3).
+    n_pts : int
+        Sample points per face.
+    rho, g : float
+        Water density (kg/m^3), gravity (m/s^2).
+    beta : float
+        Surface-velocity factor.
+    c_dyn : float
+        Dynamic-pressure coefficient (1 for Eq. 5, C_d / 2 for the drag law).
+    dt : float
+        Flow step (s) over which the force is held.
+    force, dynamic : ndarray, shape (n, 2)
+        Out: total and dynamic force (N).
+    torque, bed_load : ndarray, shape (n,)
+        Out: yaw torque (N m), bed normal load (N).
+    grounded : ndarray of bool, shape (n,)
+        Out.
+    immersion, depth : ndarray, shape (n,)
+        Out: immersed height and centre depth (m).
+    """
+    for i in prange(x.shape[0]):
+        _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
+                    shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
+                    active, n_pts, rho, g, beta, c_dyn, dt,
+                    force, torque, dynamic, bed_load, grounded, immersion, depth)
+
+
+#: bodies from which the parallel kernel pays for its thread start-up (below, one thread
+#: is as fast and does not wait for a second thread on a busy machine)
+PARALLEL_BODIES = 2048
+
+
+def body_height(state: BodyState) -> NDArray[np.float64]:
+    """Vertical extent of each body (m), shape (n,): disc thickness, log 2R, box height."""
+    d = state.dims
+    return np.where(state.shape == SHAPE_DISC, d[:, 1],
+                    np.where(state.shape == SHAPE_CYLINDER, 2.0 * d[:, 1], d[:, 2]))
+
+
+def fluid_forces(state: BodyState, flow: FlowArrays, *, water_density: float, gravity: float,
+                 beta: float, dynamic_coefficient: float, dt: float, samples: int
+                 ) -> FluidForces:
+    """Fluid forces and bed loads of all bodies for a flow step of ``dt`` seconds.
+
+    Parameters
+    ----------
+    state : BodyState
+        The bodies (read only).
+    flow : FlowArrays
+        The flow (see :func:`flotsim.coupling.sampling.flow_arrays`).
+    water_density, gravity : float
+        kg/m^3, m/s^2.
+    beta : float
+        Surface-velocity factor of Eq. (5).
+    dynamic_coefficient : float
+        1 for Eq. (5), C_d / 2 for the drag law.
+    dt : float
+        Step (s) the force is held over (sets the step factor of the dynamic force; 0 gives
+        the instantaneous force).
+    samples : int
+        Points per face (``debris_model.face_samples``).
+
+    Returns
+    -------
+    FluidForces
+    """
+    n = state.n
+    force = np.empty((n, 2))
+    dynamic = np.empty((n, 2))
+    torque = np.empty(n)
+    load = np.empty(n)
+    grounded = np.empty(n, dtype=np.bool_)
+    immersion = np.empty(n)
+    depth = np.empty(n)
+    kernel = force_kernel if n >= PARALLEL_BODIES else force_kernel_serial
+    kernel(flow.eta, flow.z, flow.qx, flow.qy, flow.kind, flow.x0, flow.y0, flow.dx,
+           flow.dy, flow.nx, flow.ny, flow.one_dimensional, flow.dry_depth,
+           state.shape, state.dims, state.x, state.y, state.heading, state.u, state.v,
+           state.omega, state.mass, state.inertia, state.density, state.draft,
+           state.active, int(samples), float(water_density), float(gravity), float(beta),
+           float(dynamic_coefficient), float(dt),
+           force, torque, dynamic, load, grounded, immersion, depth)
+    return FluidForces(force=force, torque=torque, bed_load=load, grounded=grounded,
+                       immersion=immersion, depth=depth, dynamic=dynamic)

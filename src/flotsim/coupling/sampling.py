@@ -1,0 +1,199 @@
+"""Sampling the shallow-water state at arbitrary points (body centres and face points).
+
+The kernels read the padded state arrays of :class:`flotsim.swe.model.ShallowWaterModel`
+(shape ``(ny + 2, nx + 2)``, interior cell ``(j, i)`` at ``[j + 1, i + 1]``, levels and bed
+relative to the model's datum) and interpolate bilinearly between the cell centres around a
+point (linearly along x in a 1D run, where ``ny = 1``).  Points beyond the outermost cell
+centres take the value of the nearest cell (constant extrapolation).
+
+**Wet-only interpolation.**  The level and the velocity are averaged over the *wet fluid*
+corners only (depth above the dry threshold, no structure), with their bilinear weights
+renormalised.  A point next to a shoreline then sees the lake level exactly, not a mixture of
+the lake level and the dry bank's bed, so a body near the shore of a lake at rest feels equal
+pressures on all its faces.  The returned wet fraction (sum of the wet corners' weights, in
+[0, 1]) is 0 where all corners are dry: there the point is dry.  The bed is interpolated over
+all fluid corners.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numba import njit, prange
+from numpy.typing import NDArray
+
+from flotsim.swe.kernels import FLUID
+
+if TYPE_CHECKING:
+    from flotsim.swe.model import ShallowWaterModel
+
+__all__ = ["FlowArrays", "flow_arrays", "sample_points", "sample_point"]
+
+
+@dataclass(frozen=True, slots=True)
+class FlowArrays:
+    """Zero-copy handles on the padded state of a shallow-water model (read by the kernels).
+
+    Attributes
+    ----------
+    eta, z, qx, qy : ndarray, shape (ny + 2, nx + 2)
+        Level and bed relative to ``datum`` (m), unit discharges (m^2/s).
+    kind : ndarray of int8, shape (ny + 2, nx + 2)
+        Cell kinds (``flotsim.swe.kernels.FLUID`` for water cells).
+    source_x, source_y : ndarray, shape (ny + 2, nx + 2)
+        The model's external momentum source arrays S_p (m^2/s^2), written by the coupling.
+    x0, y0, dx, dy : float
+        West/south domain edges and cell sizes (m); ``dy`` is the flume width in 1D.
+    nx, ny : int
+        Interior cells.
+    one_dimensional : bool
+    datum : float
+        Elevation (m) that ``eta`` and ``z`` are relative to.
+    dry_depth : float
+        Depth (m) below which a cell is dry.
+    """
+
+    eta: NDArray[np.float64]
+    z: NDArray[np.float64]
+    qx: NDArray[np.float64]
+    qy: NDArray[np.float64]
+    kind: NDArray[np.int8]
+    source_x: NDArray[np.float64]
+    source_y: NDArray[np.float64]
+    x0: float
+    y0: float
+    dx: float
+    dy: float
+    nx: int
+    ny: int
+    one_dimensional: bool
+    datum: float
+    dry_depth: float
+
+
+def flow_arrays(flow: ShallowWaterModel) -> FlowArrays:
+    """The padded arrays of a :class:`~flotsim.swe.model.ShallowWaterModel`, without copies.
+
+    The shallow-water model's public views (``depth``, ``u`` ...) allocate a new array on
+    every access; the coupling reads the padded state directly instead (it is updated in
+    place by every step, so these handles stay valid for the model's lifetime).
+    """
+    g = flow.grid
+    return FlowArrays(
+        eta=flow._eta, z=flow._z, qx=flow._qx, qy=flow._qy, kind=flow._kind,
+        source_x=flow._source_x, source_y=flow._source_y,
+        x0=float(g.x0), y0=float(g.y0), dx=float(g.dx), dy=float(g.dy), nx=int(g.nx),
+        ny=int(g.ny), one_dimensional=bool(g.one_dimensional), datum=float(flow.datum),
+        dry_depth=float(flow.parameters.dry_depth),
+    )
+
+
+@njit(cache=True, inline="always")
+def axis_weights(p, origin, h, n):
+    """Bracketing cells and linear weights along one axis.
+
+    Returns ``(ia, ib, wa, wb)``: interior indices of the two cell centres around coordinate
+    ``p`` (m) on an axis of ``n`` cells of size ``h`` starting at ``origin``, and their weights
+    (``wa + wb = 1``); beyond the outer centres both indices are the outer cell.
+    """
+    f = (p - origin) / h - 0.5
+    if n <= 1 or f <= 0.0:
+        return 0, 0, 1.0, 0.0
+    if f >= n - 1:
+        return n - 1, n - 1, 1.0, 0.0
+    ia = int(math.floor(f))
+    t = f - ia
+    return ia, ia + 1, 1.0 - t, t
+
+
+@njit(cache=True, inline="always")
+def sample_point(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, px, py):
+    """Flow state at point ``(px, py)`` (m) by wet-only bilinear interpolation.
+
+    Returns
+    -------
+    (level, bed, u, v, wet) : tuple of float
+        Level and bed relative to the datum (m), velocity (m/s) and the wet fraction in [0, 1]
+        (0: every surrounding cell is dry; level, u and v are then the bed and 0).
+    """
+    ia, ib, wa, wb = axis_weights(px, x0, dx, nx)
+    if one_d:
+        ja, jb, va, vb = 0, 0, 1.0, 0.0
+    else:
+        ja, jb, va, vb = axis_weights(py, y0, dy, ny)
+    wsum = 0.0
+    e_acc = 0.0
+    u_acc = 0.0
+    v_acc = 0.0
+    z_acc = 0.0
+    z_w = 0.0
+    for c in range(4):
+        if c == 0:
+            j, i, w = ja, ia, va * wa
+        elif c == 1:
+            j, i, w = ja, ib, va * wb
+        elif c == 2:
+            j, i, w = jb, ia, vb * wa
+        else:
+            j, i, w = jb, ib, vb * wb
+        if w == 0.0:
+            continue
+        jj = j + 1
+        ii = i + 1
+        if kind[jj, ii] != FLUID:
+            continue
+        zc = z[jj, ii]
+        z_acc += w * zc
+        z_w += w
+        h = eta[jj, ii] - zc
+        if h > h_dry:
+            wsum += w
+            e_acc += w * eta[jj, ii]
+            u_acc += w * qx[jj, ii] / h
+            v_acc += w * qy[jj, ii] / h
+    bed = z_acc / z_w if z_w > 0.0 else 0.0
+    if wsum > 0.0:
+        return e_acc / wsum, bed, u_acc / wsum, v_acc / wsum, wsum
+    return bed, bed, 0.0, 0.0, 0.0
+
+
+@njit(cache=True, parallel=True)
+def _sample_points_kernel(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, pts, out):
+    for k in prange(pts.shape[0]):
+        e, b, u, v, w = sample_point(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d,
+                                     h_dry, pts[k, 0], pts[k, 1])
+        out[k, 0] = e
+        out[k, 1] = b
+        out[k, 2] = u
+        out[k, 3] = v
+        out[k, 4] = w
+
+
+def sample_points(flow: ShallowWaterModel, points: NDArray[np.float64]
+                  ) -> dict[str, NDArray[np.float64]]:
+    """Sample a shallow-water model at points (a convenience for tests and plots).
+
+    Parameters
+    ----------
+    flow : ShallowWaterModel
+    points : array_like, shape (n, 2)
+        Point coordinates (m); in 1D the y coordinate is ignored.
+
+    Returns
+    -------
+    dict of ndarray, each shape (n,)
+        ``level`` and ``bed`` (m, absolute), ``depth`` (m), ``u``, ``v`` (m/s), ``wet``
+        (wet fraction in [0, 1]).
+    """
+    a = flow_arrays(flow)
+    pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
+    out = np.empty((pts.shape[0], 5))
+    _sample_points_kernel(a.eta, a.z, a.qx, a.qy, a.kind, a.x0, a.y0, a.dx, a.dy, a.nx, a.ny,
+                          a.one_dimensional, a.dry_depth, pts, out)
+    level = out[:, 0] + a.datum
+    bed = out[:, 1] + a.datum
+    return {"level": level, "bed": bed, "depth": np.maximum(out[:, 0] - out[:, 1], 0.0),
+            "u": out[:, 2], "v": out[:, 3], "wet": out[:, 4]}
