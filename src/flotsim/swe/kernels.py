@@ -157,137 +157,6 @@ def _velocity(q, h, h_dry):
     return q / h if h > h_dry else 0.0
 
 
-@njit(cache=True, parallel=True, fastmath=FAST)
-def predictor(eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter, two_d, source_x, source_y,
-              manning, h_half, u_half, v_half, sx_h, sx_z, sx_u, sx_v, sy_h, sy_z, sy_u, sy_v):
-    """MUSCL-Hancock step 1: limited slopes and the half-step predictor.
-
-    Parameters
-    ----------
-    eta, qx, qy : (ny+2, nx+2) float64
-        Level (m) and unit discharges (m^2/s) at time n (ghost values of prescribed
-        boundaries set by the caller).
-    z : (ny+2, nx+2) float64
-        Bed elevation at cell centres (m).
-    kind : (ny+2, nx+2) int8
-        Cell kind (see module docstring).
-    dt, dx, dy, g, h_dry : float
-        Time step (s), cell sizes (m), gravity (m/s^2), dry threshold (m).
-    limiter : int
-        Slope limiter code (:data:`LIMITERS`).
-    two_d : bool
-        False for a one-dimensional run (ny = 1, no y fluxes).
-
-    Returns (in place)
-    ------------------
-    h_half, u_half, v_half : (ny+2, nx+2)
-        Depth (m) and velocities (m/s) at t + dt/2 (ghosts: copies of time n).
-    sx_*, sy_* : (ny+2, nx+2)
-        Half undivided differences (face value = centre +- slope) of h, z, u, v in x and y.
-    """
-    ny2, nx2 = eta.shape
-    for j in prange(ny2):
-        for i in range(nx2):
-            h = max(eta[j, i] - z[j, i], 0.0)
-            u = _velocity(qx[j, i], h, h_dry)
-            v = _velocity(qy[j, i], h, h_dry)
-            sx_h[j, i] = 0.0
-            sx_z[j, i] = 0.0
-            sx_u[j, i] = 0.0
-            sx_v[j, i] = 0.0
-            sy_h[j, i] = 0.0
-            sy_z[j, i] = 0.0
-            sy_u[j, i] = 0.0
-            sy_v[j, i] = 0.0
-            h_half[j, i] = h
-            u_half[j, i] = u
-            v_half[j, i] = v
-            if kind[j, i] != FLUID or h <= h_dry:
-                continue
-            # slopes in x: only between wet fluid neighbours
-            hw = eta[j, i - 1] - z[j, i - 1]
-            he = eta[j, i + 1] - z[j, i + 1]
-            if (kind[j, i - 1] == FLUID and kind[j, i + 1] == FLUID
-                    and hw > h_dry and he > h_dry):
-                dh = limited_difference(h - hw, he - h, limiter)
-                de = limited_difference(eta[j, i] - eta[j, i - 1], eta[j, i + 1] - eta[j, i],
-                                        limiter)
-                uw = qx[j, i - 1] / hw
-                ue = qx[j, i + 1] / he
-                vw = qy[j, i - 1] / hw
-                ve = qy[j, i + 1] / he
-                sx_h[j, i] = 0.5 * dh
-                sx_z[j, i] = 0.5 * (de - dh)
-                sx_u[j, i] = 0.5 * limited_difference(u - uw, ue - u, limiter)
-                sx_v[j, i] = 0.5 * limited_difference(v - vw, ve - v, limiter)
-            if two_d:
-                hs = eta[j - 1, i] - z[j - 1, i]
-                hn = eta[j + 1, i] - z[j + 1, i]
-                if (kind[j - 1, i] == FLUID and kind[j + 1, i] == FLUID
-                        and hs > h_dry and hn > h_dry):
-                    dh = limited_difference(h - hs, hn - h, limiter)
-                    de = limited_difference(eta[j, i] - eta[j - 1, i],
-                                            eta[j + 1, i] - eta[j, i], limiter)
-                    us = qx[j - 1, i] / hs
-                    un = qx[j + 1, i] / hn
-                    vs = qy[j - 1, i] / hs
-                    vn = qy[j + 1, i] / hn
-                    sy_h[j, i] = 0.5 * dh
-                    sy_z[j, i] = 0.5 * (de - dh)
-                    sy_u[j, i] = 0.5 * limited_difference(u - us, un - u, limiter)
-                    sy_v[j, i] = 0.5 * limited_difference(v - vs, vn - v, limiter)
-            # half-step predictor with the physical fluxes at the cell's own faces
-            zc = z[j, i]
-            h_e = h + sx_h[j, i]
-            h_w = h - sx_h[j, i]
-            z_e = zc + sx_z[j, i]
-            z_w = zc - sx_z[j, i]
-            e_e = h_e + z_e
-            e_w = h_w + z_w
-            u_e = u + sx_u[j, i]
-            u_w = u - sx_u[j, i]
-            v_e = v + sx_v[j, i]
-            v_w = v - sx_v[j, i]
-            d_eta = (h_e * u_e - h_w * u_w) / dx
-            d_qx = (h_e * u_e * u_e + 0.5 * g * (e_e * e_e - 2.0 * e_e * z_e)
-                    - h_w * u_w * u_w - 0.5 * g * (e_w * e_w - 2.0 * e_w * z_w)) / dx
-            d_qx += g * 0.5 * (e_e + e_w) * (z_e - z_w) / dx
-            d_qy = (h_e * u_e * v_e - h_w * u_w * v_w) / dx
-            if two_d:
-                h_n = h + sy_h[j, i]
-                h_s = h - sy_h[j, i]
-                z_n = zc + sy_z[j, i]
-                z_s = zc - sy_z[j, i]
-                e_n = h_n + z_n
-                e_s = h_s + z_s
-                u_n = u + sy_u[j, i]
-                u_s = u - sy_u[j, i]
-                v_n = v + sy_v[j, i]
-                v_s = v - sy_v[j, i]
-                d_eta += (h_n * v_n - h_s * v_s) / dy
-                d_qx += (h_n * v_n * u_n - h_s * v_s * u_s) / dy
-                d_qy += (h_n * v_n * v_n + 0.5 * g * (e_n * e_n - 2.0 * e_n * z_n)
-                         - h_s * v_s * v_s - 0.5 * g * (e_s * e_s - 2.0 * e_s * z_s)) / dy
-                d_qy += g * 0.5 * (e_n + e_s) * (z_n - z_s) / dy
-            hh = h - 0.5 * dt * d_eta
-            if hh > h_dry:
-                qxh = qx[j, i] - 0.5 * dt * (d_qx - source_x[j, i])
-                qyh = qy[j, i] - 0.5 * dt * (d_qy - source_y[j, i])
-                if manning > 0.0:
-                    # the same implicit friction as the corrector, over the half step, so a
-                    # steady friction-balanced flow does not depend on the time step
-                    factor = friction_factor(qxh, qyh, hh, 0.5 * dt, g, manning)
-                    qxh *= factor
-                    qyh *= factor
-                h_half[j, i] = hh
-                u_half[j, i] = qxh / hh
-                v_half[j, i] = qyh / hh
-            else:
-                h_half[j, i] = max(hh, 0.0)
-                u_half[j, i] = 0.0
-                v_half[j, i] = 0.0
-
-
 @njit(cache=True, inline="always")
 def friction_factor(qx, qy, h, dt, g, manning):
     """Factor applying Manning friction implicitly to an updated discharge ``(qx, qy)``.
@@ -313,6 +182,157 @@ def friction_factor(qx, qy, h, dt, g, manning):
     return 2.0 / (1.0 + math.sqrt(1.0 + 4.0 * a * q))
 
 
+#: rows of the predicted-state buffers: h, u, v at t + dt/2, then the half undivided
+#: differences of h, z, u, v in x and in y (face value = centre +- slope)
+P_H, P_U, P_V, P_SXH, P_SXZ, P_SXU, P_SXV, P_SYH, P_SYZ, P_SYU, P_SYV = range(11)
+N_PRED = 11
+
+
+@njit(cache=True, fastmath=FAST)
+def predict_row(j, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter, two_d, source_x,
+                source_y, manning, out, s):
+    """MUSCL-Hancock step 1 for row ``j``: limited slopes and the half-step predictor.
+
+    Parameters
+    ----------
+    j : int
+        Row of the padded arrays (0 and ny+1 are ghost rows).
+    eta, qx, qy : (ny+2, nx+2) float64
+        Level (m) and unit discharges (m^2/s) at time n (ghost values of prescribed
+        boundaries set by the caller); rows ``j-1 .. j+1`` are read.
+    z : (ny+2, nx+2) float64
+        Bed elevation at cell centres (m).
+    kind : (ny+2, nx+2) int8
+        Cell kind (see module docstring).
+    dt, dx, dy, g, h_dry : float
+        Time step (s), cell sizes (m), gravity (m/s^2), dry threshold (m).
+    limiter : int
+        Slope limiter code (:data:`LIMITERS`).
+    two_d : bool
+        False for a one-dimensional run (ny = 1, no y fluxes).
+    source_x, source_y : (ny+2, nx+2) float64
+        External momentum source (m^2/s^2).
+    manning : float
+        Manning n (s/m^(1/3)).
+    out : (N_PRED, n_slots, nx+2) float64
+        Out: ``out[:, s, :]`` gets the predicted state of row ``j`` (rows ``P_*``): depth (m)
+        and velocities (m/s) at t + dt/2 (ghosts and dry cells: values at time n), and the
+        half undivided differences of h, z, u, v in x and y.
+    s : int
+        Slot of ``out`` to fill.
+    """
+    nx2 = eta.shape[1]
+    for i in range(nx2):
+        h = max(eta[j, i] - z[j, i], 0.0)
+        u = _velocity(qx[j, i], h, h_dry)
+        v = _velocity(qy[j, i], h, h_dry)
+        sxh = 0.0
+        sxz = 0.0
+        sxu = 0.0
+        sxv = 0.0
+        syh = 0.0
+        syz = 0.0
+        syu = 0.0
+        syv = 0.0
+        hh_out = h
+        uh_out = u
+        vh_out = v
+        if kind[j, i] == FLUID and h > h_dry:
+            # slopes in x: only between wet fluid neighbours
+            hw = eta[j, i - 1] - z[j, i - 1]
+            he = eta[j, i + 1] - z[j, i + 1]
+            if (kind[j, i - 1] == FLUID and kind[j, i + 1] == FLUID
+                    and hw > h_dry and he > h_dry):
+                dh = limited_difference(h - hw, he - h, limiter)
+                de = limited_difference(eta[j, i] - eta[j, i - 1], eta[j, i + 1] - eta[j, i],
+                                        limiter)
+                uw = qx[j, i - 1] / hw
+                ue = qx[j, i + 1] / he
+                vw = qy[j, i - 1] / hw
+                ve = qy[j, i + 1] / he
+                sxh = 0.5 * dh
+                sxz = 0.5 * (de - dh)
+                sxu = 0.5 * limited_difference(u - uw, ue - u, limiter)
+                sxv = 0.5 * limited_difference(v - vw, ve - v, limiter)
+            if two_d:
+                hs = eta[j - 1, i] - z[j - 1, i]
+                hn = eta[j + 1, i] - z[j + 1, i]
+                if (kind[j - 1, i] == FLUID and kind[j + 1, i] == FLUID
+                        and hs > h_dry and hn > h_dry):
+                    dh = limited_difference(h - hs, hn - h, limiter)
+                    de = limited_difference(eta[j, i] - eta[j - 1, i],
+                                            eta[j + 1, i] - eta[j, i], limiter)
+                    us = qx[j - 1, i] / hs
+                    un = qx[j + 1, i] / hn
+                    vs = qy[j - 1, i] / hs
+                    vn = qy[j + 1, i] / hn
+                    syh = 0.5 * dh
+                    syz = 0.5 * (de - dh)
+                    syu = 0.5 * limited_difference(u - us, un - u, limiter)
+                    syv = 0.5 * limited_difference(v - vs, vn - v, limiter)
+            # half-step predictor with the physical fluxes at the cell's own faces
+            zc = z[j, i]
+            h_e = h + sxh
+            h_w = h - sxh
+            z_e = zc + sxz
+            z_w = zc - sxz
+            e_e = h_e + z_e
+            e_w = h_w + z_w
+            u_e = u + sxu
+            u_w = u - sxu
+            v_e = v + sxv
+            v_w = v - sxv
+            d_eta = (h_e * u_e - h_w * u_w) / dx
+            d_qx = (h_e * u_e * u_e + 0.5 * g * (e_e * e_e - 2.0 * e_e * z_e)
+                    - h_w * u_w * u_w - 0.5 * g * (e_w * e_w - 2.0 * e_w * z_w)) / dx
+            d_qx += g * 0.5 * (e_e + e_w) * (z_e - z_w) / dx
+            d_qy = (h_e * u_e * v_e - h_w * u_w * v_w) / dx
+            if two_d:
+                h_n = h + syh
+                h_s = h - syh
+                z_n = zc + syz
+                z_s = zc - syz
+                e_n = h_n + z_n
+                e_s = h_s + z_s
+                u_n = u + syu
+                u_s = u - syu
+                v_n = v + syv
+                v_s = v - syv
+                d_eta += (h_n * v_n - h_s * v_s) / dy
+                d_qx += (h_n * v_n * u_n - h_s * v_s * u_s) / dy
+                d_qy += (h_n * v_n * v_n + 0.5 * g * (e_n * e_n - 2.0 * e_n * z_n)
+                         - h_s * v_s * v_s - 0.5 * g * (e_s * e_s - 2.0 * e_s * z_s)) / dy
+                d_qy += g * 0.5 * (e_n + e_s) * (z_n - z_s) / dy
+            hh = h - 0.5 * dt * d_eta
+            if hh > h_dry:
+                qxh = qx[j, i] - 0.5 * dt * (d_qx - source_x[j, i])
+                qyh = qy[j, i] - 0.5 * dt * (d_qy - source_y[j, i])
+                if manning > 0.0:
+                    # the same implicit friction as the corrector, over the half step, so a
+                    # steady friction-balanced flow does not depend on the time step
+                    factor = friction_factor(qxh, qyh, hh, 0.5 * dt, g, manning)
+                    qxh *= factor
+                    qyh *= factor
+                hh_out = hh
+                uh_out = qxh / hh
+                vh_out = qyh / hh
+            else:
+                hh_out = max(hh, 0.0)
+                uh_out = 0.0
+                vh_out = 0.0
+        out[P_H, s, i] = hh_out
+        out[P_U, s, i] = uh_out
+        out[P_V, s, i] = vh_out
+        out[P_SXH, s, i] = sxh
+        out[P_SXZ, s, i] = sxz
+        out[P_SXU, s, i] = sxu
+        out[P_SXV, s, i] = sxv
+        out[P_SYH, s, i] = syh
+        out[P_SYZ, s, i] = syz
+        out[P_SYU, s, i] = syu
+        out[P_SYV, s, i] = syv
+
+
 @njit(cache=True, inline="always")
 def _outflow_bed(z_cell, z_inner):
     """Bed elevation (m) at an open boundary face through which water leaves.
@@ -327,9 +347,9 @@ def _outflow_bed(z_cell, z_inner):
 
 
 @njit(cache=True, inline="always")
-def _x_face(j, i, h_half, u_half, v_half, z, kind, sx_h, sx_z, sx_u, sx_v, g, tangential,
-            viscosity, dx):
-    """Flux through the x face west of cell ``i`` in row ``j`` (between ``i-1`` and ``i``).
+def _x_face(j, s, i, P, z, kind, g, tangential, viscosity, dx):
+    """Flux through the x face west of cell ``i`` in row ``j`` (between ``i-1`` and ``i``);
+    ``P[:, s, :]`` holds the row's predicted state (:func:`predict_row`).
 
     Returns ``(f0, f1, f2, eta_ls, eta_rs, z_f, wall_force_per_rho, outflow_sign)`` where
     ``wall_force_per_rho`` (m^3/s^2) is the signed x force on a wall (divided by the water
@@ -339,21 +359,21 @@ def _x_face(j, i, h_half, u_half, v_half, z, kind, sx_h, sx_z, sx_u, sx_v, g, ta
     a = i - 1
     ka = kind[j, a]
     kb = kind[j, i]
-    h_l = max(0.0, h_half[j, a] + sx_h[j, a])
-    z_l = z[j, a] + sx_z[j, a]
-    u_l = u_half[j, a] + sx_u[j, a]
-    v_l = v_half[j, a] + sx_v[j, a]
-    h_r = max(0.0, h_half[j, i] - sx_h[j, i])
-    z_r = z[j, i] - sx_z[j, i]
-    u_r = u_half[j, i] - sx_u[j, i]
-    v_r = v_half[j, i] - sx_v[j, i]
+    h_l = max(0.0, P[P_H, s, a] + P[P_SXH, s, a])
+    z_l = z[j, a] + P[P_SXZ, s, a]
+    u_l = P[P_U, s, a] + P[P_SXU, s, a]
+    v_l = P[P_V, s, a] + P[P_SXV, s, a]
+    h_r = max(0.0, P[P_H, s, i] - P[P_SXH, s, i])
+    z_r = z[j, i] - P[P_SXZ, s, i]
+    u_r = P[P_U, s, i] - P[P_SXU, s, i]
+    v_r = P[P_V, s, i] - P[P_SXV, s, i]
     if ka == FLUID and kb == FLUID:
         f0, f1, f2, el, er, zf = hll_face_flux(h_l, h_l + z_l, u_l, v_l, z_l,
                                                h_r, h_r + z_r, u_r, v_r, z_r, g, tangential)
         if viscosity > 0.0:
-            hf = 0.5 * (h_half[j, a] + h_half[j, i])
-            f1 -= viscosity * hf * (u_half[j, i] - u_half[j, a]) / dx
-            f2 -= viscosity * hf * (v_half[j, i] - v_half[j, a]) / dx
+            hf = 0.5 * (P[P_H, s, a] + P[P_H, s, i])
+            f1 -= viscosity * hf * (P[P_U, s, i] - P[P_U, s, a]) / dx
+            f2 -= viscosity * hf * (P[P_V, s, i] - P[P_V, s, a]) / dx
         return f0, f1, f2, el, er, zf, 0.0, 0.0
     if ka == FLUID:
         e_l = h_l + z_l
@@ -370,7 +390,7 @@ def _x_face(j, i, h_half, u_half, v_half, z, kind, sx_h, sx_z, sx_u, sx_v, g, ta
         f0, f1, f2, el, er, zf = hll_face_flux(h_l, e_l, u_l, v_l, z_l,
                                                h_r, h_r + z_r, u_r, v_r, z_r, g, tangential)
         if kb == INFLOW:
-            f0 = h_half[j, i] * u_half[j, i]
+            f0 = P[P_H, s, i] * P[P_U, s, i]
         return f0, f1, f2, el, er, zf, 0.0, 1.0
     if kb == FLUID:
         e_r = h_r + z_r
@@ -387,15 +407,15 @@ def _x_face(j, i, h_half, u_half, v_half, z, kind, sx_h, sx_z, sx_u, sx_v, g, ta
         f0, f1, f2, el, er, zf = hll_face_flux(h_l, h_l + z_l, u_l, v_l, z_l,
                                                h_r, e_r, u_r, v_r, z_r, g, tangential)
         if ka == INFLOW:
-            f0 = h_half[j, a] * u_half[j, a]
+            f0 = P[P_H, s, a] * P[P_U, s, a]
         return f0, f1, f2, el, er, zf, 0.0, -1.0
     return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
 
 
 @njit(cache=True, inline="always")
-def _y_face(j, i, h_half, u_half, v_half, z, kind, sy_h, sy_z, sy_u, sy_v, g, tangential,
-            viscosity, dy):
-    """Flux through the y face south of cell ``(j, i)``; see :func:`_x_face`.
+def _y_face(j, ss, sn, i, P, z, kind, g, tangential, viscosity, dy):
+    """Flux through the y face south of cell ``(j, i)``; see :func:`_x_face`.  ``P[:, ss, :]``
+    and ``P[:, sn, :]`` hold the predicted states of rows ``j-1`` and ``j``.
 
     Returns ``(g0, g1, g2, eta_ss, eta_ns, z_f, wall_force_per_rho, outflow_sign)`` with
     ``g1`` the x-momentum and ``g2`` the y-momentum flux.
@@ -403,21 +423,21 @@ def _y_face(j, i, h_half, u_half, v_half, z, kind, sy_h, sy_z, sy_u, sy_v, g, ta
     a = j - 1
     ka = kind[a, i]
     kb = kind[j, i]
-    h_l = max(0.0, h_half[a, i] + sy_h[a, i])
-    z_l = z[a, i] + sy_z[a, i]
-    u_l = u_half[a, i] + sy_u[a, i]
-    v_l = v_half[a, i] + sy_v[a, i]
-    h_r = max(0.0, h_half[j, i] - sy_h[j, i])
-    z_r = z[j, i] - sy_z[j, i]
-    u_r = u_half[j, i] - sy_u[j, i]
-    v_r = v_half[j, i] - sy_v[j, i]
+    h_l = max(0.0, P[P_H, ss, i] + P[P_SYH, ss, i])
+    z_l = z[a, i] + P[P_SYZ, ss, i]
+    u_l = P[P_U, ss, i] + P[P_SYU, ss, i]
+    v_l = P[P_V, ss, i] + P[P_SYV, ss, i]
+    h_r = max(0.0, P[P_H, sn, i] - P[P_SYH, sn, i])
+    z_r = z[j, i] - P[P_SYZ, sn, i]
+    u_r = P[P_U, sn, i] - P[P_SYU, sn, i]
+    v_r = P[P_V, sn, i] - P[P_SYV, sn, i]
     if ka == FLUID and kb == FLUID:
         f0, f2, f1, el, er, zf = hll_face_flux(h_l, h_l + z_l, v_l, u_l, z_l,
                                                h_r, h_r + z_r, v_r, u_r, z_r, g, tangential)
         if viscosity > 0.0:
-            hf = 0.5 * (h_half[a, i] + h_half[j, i])
-            f1 -= viscosity * hf * (u_half[j, i] - u_half[a, i]) / dy
-            f2 -= viscosity * hf * (v_half[j, i] - v_half[a, i]) / dy
+            hf = 0.5 * (P[P_H, ss, i] + P[P_H, sn, i])
+            f1 -= viscosity * hf * (P[P_U, sn, i] - P[P_U, ss, i]) / dy
+            f2 -= viscosity * hf * (P[P_V, sn, i] - P[P_V, ss, i]) / dy
         return f0, f1, f2, el, er, zf, 0.0, 0.0
     if ka == FLUID:
         e_l = h_l + z_l
@@ -434,7 +454,7 @@ def _y_face(j, i, h_half, u_half, v_half, z, kind, sy_h, sy_z, sy_u, sy_v, g, ta
         f0, f2, f1, el, er, zf = hll_face_flux(h_l, e_l, v_l, u_l, z_l,
                                                h_r, h_r + z_r, v_r, u_r, z_r, g, tangential)
         if kb == INFLOW:
-            f0 = h_half[j, i] * v_half[j, i]
+            f0 = P[P_H, sn, i] * P[P_V, sn, i]
         return f0, f1, f2, el, er, zf, 0.0, 1.0
     if kb == FLUID:
         e_r = h_r + z_r
@@ -451,22 +471,21 @@ def _y_face(j, i, h_half, u_half, v_half, z, kind, sy_h, sy_z, sy_u, sy_v, g, ta
         f0, f2, f1, el, er, zf = hll_face_flux(h_l, h_l + z_l, v_l, u_l, z_l,
                                                h_r, e_r, v_r, u_r, z_r, g, tangential)
         if ka == INFLOW:
-            f0 = h_half[a, i] * v_half[a, i]
+            f0 = P[P_H, ss, i] * P[P_V, ss, i]
         return f0, f1, f2, el, er, zf, 0.0, -1.0
     return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
 
 
 @njit(cache=True, fastmath=FAST)
-def _y_face_row(j, nx2, h_half, u_half, v_half, z, kind, sy_h, sy_z, sy_u, sy_v, g,
-                tangential, viscosity, dy, out, wall_y, write_wall):
+def _y_face_row(j, ss, sn, nx2, P, z, kind, g, tangential, viscosity, dy, out, wall_y,
+                write_wall):
     """Fill ``out[0:6, :]`` with the fluxes and face data of the y faces south of row ``j``.
 
     Returns the net volume flux (m^2/s per unit dx) leaving through open boundaries there.
     """
     outflow = 0.0
     for i in range(1, nx2 - 1):
-        g0, g1, g2, es, en, zf, fw, osign = _y_face(j, i, h_half, u_half, v_half, z, kind,
-                                                    sy_h, sy_z, sy_u, sy_v, g, tangential,
+        g0, g1, g2, es, en, zf, fw, osign = _y_face(j, ss, sn, i, P, z, kind, g, tangential,
                                                     viscosity, dy)
         out[0, i] = g0
         out[1, i] = g1
@@ -481,24 +500,47 @@ def _y_face_row(j, nx2, h_half, u_half, v_half, z, kind, sy_h, sy_z, sy_u, sy_v,
 
 
 @njit(cache=True, parallel=True, fastmath=FAST)
-def corrector(eta, qx, qy, z, kind, h_half, u_half, v_half,
-              sx_h, sx_z, sx_u, sx_v, sy_h, sy_z, sy_u, sy_v,
-              source_x, source_y, dt, dx, dy, g, h_dry, manning, tangential, viscosity,
-              two_d, wall_x, wall_y, n_blocks, block_stats):
-    """MUSCL-Hancock step 2: HLL fluxes from the predicted states and the full update.
+def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter, manning,
+         tangential, viscosity, two_d, wall_x, wall_y, n_blocks, edges, block_stats):
+    """One MUSCL-Hancock step: predictor rows made on the fly, HLL(C) fluxes, full update.
 
-    Updates ``eta, qx, qy`` in place (interior fluid cells), adds the bed-slope source, the
-    external momentum source ``source_x, source_y`` (m^2/s^2, i.e. force per unit area over
-    the water density) and implicit Manning friction, and keeps depths non-negative.
+    Updates ``eta, qx, qy`` in place (interior fluid cells), adds the bed-slope source,
+    implicit Manning friction and the external momentum source ``source_x, source_y``
+    (m^2/s^2, i.e. force per unit area over the water density), and keeps depths
+    non-negative.
 
-    Rows are split into ``n_blocks`` blocks processed in parallel; each block computes the
-    y faces it needs once (the face row between two blocks twice), with no shared writes.
+    Rows are split into ``n_blocks`` blocks processed in parallel.  The predicted state
+    (:func:`predict_row`) of each row is made just before the row above it is updated and kept
+    in a three-row ring buffer, so the step never stores whole-grid predictor arrays (the
+    step is limited by arithmetic, not memory traffic).  The rows on both sides of every
+    block boundary are predicted first, from the old state, into ``edges``; every other row a
+    block predicts reads only old rows of its own block.
 
     Parameters
     ----------
+    eta, qx, qy : (ny+2, nx+2) float64
+        Level (m) and unit discharges (m^2/s); updated in place.
+    z, kind : (ny+2, nx+2)
+        Bed elevation (m) and cell kinds.
+    source_x, source_y : (ny+2, nx+2) float64
+        External momentum source S_p (m^2/s^2).
+    dt, dx, dy, g, h_dry : float
+        Step (s; 0 computes the fluxes and wall forces without changing the state), cell
+        sizes (m), gravity (m/s^2), dry threshold (m).
+    limiter, tangential : int
+        Slope limiter code (:data:`LIMITERS`) and Riemann solver code
+        (:data:`RIEMANN_SOLVERS`).
+    manning, viscosity : float
+        Manning n (s/m^(1/3)) and eddy viscosity (m^2/s).
+    two_d : bool
+        False for a 1D run.
     wall_x, wall_y : (ny+2, nx+2) float64
         Out: signed wall pressure force per unit face length over the water density (m^3/s^2)
         at x / y faces touching solid cells (other entries untouched).
+    n_blocks : int
+        Number of row blocks.
+    edges : (n_blocks + 1, N_PRED, 2, nx+2) float64
+        Work space for the predicted rows at block boundaries.
     block_stats : (n_blocks, 6) float64
         Out per block: max wave-speed/cell-size ratio (1/s), volume (m^3), open-boundary
         outflow rate (m^3/s), volume added by depth clipping (m^3), number of non-finite
@@ -508,6 +550,11 @@ def corrector(eta, qx, qy, z, kind, h_half, u_half, v_half,
     ny = ny2 - 2
     rows_per_block = (ny + n_blocks - 1) // n_blocks
     area = dx * dy
+    for k in prange(2 * (n_blocks + 1)):
+        edge = k // 2
+        row = min(1 + edge * rows_per_block, ny + 1) - 1 + k % 2
+        predict_row(row, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter, two_d,
+                    source_x, source_y, manning, edges[edge], k % 2)
     for b in prange(n_blocks):
         j0 = 1 + b * rows_per_block
         j1 = min(ny + 1, j0 + rows_per_block)
@@ -525,21 +572,28 @@ def corrector(eta, qx, qy, z, kind, h_half, u_half, v_half,
             block_stats[b, 4] = 0.0
             block_stats[b, 5] = -1.0
             continue
+        ring = np.empty((N_PRED, 3, nx2))
+        ring[:, (j0 - 1) % 3, :] = edges[b, :, 0, :]
+        ring[:, j0 % 3, :] = edges[b, :, 1, :]
         south = np.zeros((6, nx2))
         north = np.zeros((6, nx2))
         fx = np.zeros((6, nx2))
         if two_d:
-            outflow += dx * _y_face_row(j0, nx2, h_half, u_half, v_half, z, kind, sy_h, sy_z,
-                                        sy_u, sy_v, g, tangential, viscosity, dy, south,
-                                        wall_y, j0 == 1)
+            outflow += dx * _y_face_row(j0, (j0 - 1) % 3, j0 % 3, nx2, ring, z, kind, g,
+                                        tangential, viscosity, dy, south, wall_y, j0 == 1)
         for j in range(j0, j1):
+            jn = j + 1
+            if jn >= j1 - 1:
+                ring[:, jn % 3, :] = edges[b + 1, :, jn - (j1 - 1), :]
+            else:
+                predict_row(jn, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter, two_d,
+                            source_x, source_y, manning, ring, jn % 3)
             if two_d:
-                outflow += dx * _y_face_row(j + 1, nx2, h_half, u_half, v_half, z, kind, sy_h,
-                                            sy_z, sy_u, sy_v, g, tangential, viscosity, dy,
-                                            north, wall_y, True)
+                outflow += dx * _y_face_row(jn, j % 3, jn % 3, nx2, ring, z, kind, g,
+                                            tangential, viscosity, dy, north, wall_y, True)
+            sj = j % 3
             for i in range(1, nx2):
-                f0, f1, f2, el, er, zf, fw, osign = _x_face(j, i, h_half, u_half, v_half, z,
-                                                            kind, sx_h, sx_z, sx_u, sx_v, g,
+                f0, f1, f2, el, er, zf, fw, osign = _x_face(j, sj, i, ring, z, kind, g,
                                                             tangential, viscosity, dx)
                 fx[0, i] = f0
                 fx[1, i] = f1
@@ -664,6 +718,5 @@ def _serial_twin(dispatcher, name: str):
     return njit(cache=True, fastmath=dispatcher.targetoptions.get("fastmath", False))(twin)
 
 
-predictor_serial = _serial_twin(predictor, "predictor_serial")
-corrector_serial = _serial_twin(corrector, "corrector_serial")
+step_serial = _serial_twin(step, "step_serial")
 wave_speed_ratio_serial = _serial_twin(wave_speed_ratio, "wave_speed_ratio_serial")

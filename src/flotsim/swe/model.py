@@ -69,10 +69,7 @@ class StepStats:
 class _Workspace:
     """Arrays the kernels write each step (allocated once)."""
 
-    h_half: np.ndarray
-    u_half: np.ndarray
-    v_half: np.ndarray
-    slopes: list[np.ndarray]
+    edges: np.ndarray  # predicted rows at the block boundaries (see kernels.step)
     wall_x: np.ndarray
     wall_y: np.ndarray
     block_stats: np.ndarray = field(default_factory=lambda: np.zeros((1, 6)))
@@ -126,15 +123,13 @@ class ShallowWaterModel:
         self._faces = structure_faces(self.labels)
         nb = kernels.default_blocks(grid.cells)
         self._ws = _Workspace(
-            h_half=np.zeros(shape), u_half=np.zeros(shape), v_half=np.zeros(shape),
-            slopes=[np.zeros(shape) for _ in range(8)],
+            edges=np.zeros((nb + 1, kernels.N_PRED, 2, shape[1])),
             wall_x=np.zeros(shape), wall_y=np.zeros(shape),
             block_stats=np.zeros((nb, 6)),
         )
         serial = grid.cells < kernels.SERIAL_CELLS
-        self._kernels = ((kernels.predictor_serial, kernels.corrector_serial,
-                          kernels.wave_speed_ratio_serial) if serial else
-                         (kernels.predictor, kernels.corrector, kernels.wave_speed_ratio))
+        self._kernels = ((kernels.step_serial, kernels.wave_speed_ratio_serial) if serial
+                         else (kernels.step, kernels.wave_speed_ratio))
         self._limiter = kernels.LIMITERS[self.parameters.limiter.lower()]
         self._riemann = kernels.RIEMANN_SOLVERS[self.parameters.riemann.lower()]
         self.time = 0.0
@@ -246,7 +241,7 @@ class ShallowWaterModel:
         """Largest stable step (s) for Courant number ``cfl``; ``inf`` if nothing moves."""
         p = self.parameters
         if self._speed_ratio is None:
-            self._speed_ratio = self._kernels[2](
+            self._speed_ratio = self._kernels[1](
                 self._eta, self._qx, self._qy, self._z, self._kind, self.grid.dx,
                 self.grid.dy, p.gravity, p.dry_depth, not self.grid.one_dimensional)
         rate = self._speed_ratio
@@ -306,14 +301,10 @@ class ShallowWaterModel:
         ws = self._ws
         two_d = not g.one_dimensional
         self._fill_ghosts()
-        self._kernels[0](self._eta, self._qx, self._qy, self._z, self._kind, dt, g.dx, g.dy,
-                         p.gravity, p.dry_depth, self._limiter, two_d, self._source_x,
-                         self._source_y, p.manning, ws.h_half, ws.u_half, ws.v_half, *ws.slopes)
-        self._kernels[1](self._eta, self._qx, self._qy, self._z, self._kind,
-                         ws.h_half, ws.u_half, ws.v_half, *ws.slopes,
-                         self._source_x, self._source_y, dt, g.dx, g.dy, p.gravity,
-                         p.dry_depth, p.manning, self._riemann, p.eddy_viscosity, two_d,
-                         ws.wall_x, ws.wall_y, ws.block_stats.shape[0], ws.block_stats)
+        self._kernels[0](self._eta, self._qx, self._qy, self._z, self._kind, self._source_x,
+                         self._source_y, dt, g.dx, g.dy, p.gravity, p.dry_depth, self._limiter,
+                         p.manning, self._riemann, p.eddy_viscosity, two_d, ws.wall_x,
+                         ws.wall_y, ws.block_stats.shape[0], ws.edges, ws.block_stats)
         return ws.block_stats
 
     # ------------------------------------------------------------------ forces
