@@ -477,14 +477,15 @@ def _y_face(j, ss, sn, i, P, z, kind, g, tangential, viscosity, dy):
 
 
 @njit(cache=True, fastmath=FAST)
-def _y_face_row(j, ss, sn, nx2, P, z, kind, g, tangential, viscosity, dy, out, wall_y,
+def _y_face_row(j, ss, sn, i_lo, i_hi, P, z, kind, g, tangential, viscosity, dy, out, wall_y,
                 write_wall):
-    """Fill ``out[0:6, :]`` with the fluxes and face data of the y faces south of row ``j``.
+    """Fill ``out[0:6, i_lo:i_hi+1]`` with the fluxes and face data of the y faces south of
+    row ``j``.
 
     Returns the net volume flux (m^2/s per unit dx) leaving through open boundaries there.
     """
     outflow = 0.0
-    for i in range(1, nx2 - 1):
+    for i in range(i_lo, i_hi + 1):
         g0, g1, g2, es, en, zf, fw, osign = _y_face(j, ss, sn, i, P, z, kind, g, tangential,
                                                     viscosity, dy)
         out[0, i] = g0
@@ -499,9 +500,42 @@ def _y_face_row(j, ss, sn, nx2, P, z, kind, g, tangential, viscosity, dy, out, w
     return outflow
 
 
+@njit(cache=True, inline="always")
+def _has_water(kind, h):
+    """Whether a cell holds water that can flow: a wet fluid or prescribed-boundary cell."""
+    return h > 0.0 and (kind == FLUID or kind == PRESCRIBED or kind == INFLOW)
+
+
+@njit(cache=True)
+def _wet_columns(j, eta, z, kind, lo, hi):
+    """First and last column of row ``j`` holding water (``lo > hi`` when the row is dry)."""
+    nx2 = eta.shape[1]
+    first = nx2
+    last = -1
+    for i in range(nx2):
+        if _has_water(kind[j, i], eta[j, i] - z[j, i]):
+            if first == nx2:
+                first = i
+            last = i
+    lo[j] = first
+    hi[j] = last
+
+
+@njit(cache=True, inline="always")
+def _active_columns(j, lo, hi, nx):
+    """Interior columns of row ``j`` that can change in this step: those within one cell of
+    water in rows ``j-1 .. j+1`` (elsewhere every face is dry and nothing moves)."""
+    a = min(lo[j - 1], min(lo[j], lo[j + 1]))
+    b = max(hi[j - 1], max(hi[j], hi[j + 1]))
+    if b < a:
+        return 1, 0
+    return max(1, a - 1), min(nx, b + 1)
+
+
 @njit(cache=True, parallel=True, fastmath=FAST)
 def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter, manning,
-         tangential, viscosity, two_d, wall_x, wall_y, n_blocks, edges, block_stats):
+         tangential, viscosity, two_d, wall_x, wall_y, n_blocks, edges, row_lo, row_hi,
+         block_stats):
     """One MUSCL-Hancock step: predictor rows made on the fly, HLL(C) fluxes, full update.
 
     Updates ``eta, qx, qy`` in place (interior fluid cells), adds the bed-slope source,
@@ -541,6 +575,10 @@ def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter
         Number of row blocks.
     edges : (n_blocks + 1, N_PRED, 2, nx+2) float64
         Work space for the predicted rows at block boundaries.
+    row_lo, row_hi : (ny+2,) int64
+        Work space: first and last column of each row holding water at time n.  Cells more
+        than one cell away from any water (dry with dry neighbours) are skipped: nothing
+        flows there, so the result is the same as updating them.
     block_stats : (n_blocks, 6) float64
         Out per block: max wave-speed/cell-size ratio (1/s), volume (m^3), open-boundary
         outflow rate (m^3/s), volume added by depth clipping (m^3), number of non-finite
@@ -550,6 +588,9 @@ def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter
     ny = ny2 - 2
     rows_per_block = (ny + n_blocks - 1) // n_blocks
     area = dx * dy
+    nx = nx2 - 2
+    for j in prange(ny2):
+        _wet_columns(j, eta, z, kind, row_lo, row_hi)
     for k in prange(2 * (n_blocks + 1)):
         edge = k // 2
         row = min(1 + edge * rows_per_block, ny + 1) - 1 + k % 2
@@ -578,10 +619,15 @@ def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter
         south = np.zeros((6, nx2))
         north = np.zeros((6, nx2))
         fx = np.zeros((6, nx2))
+        a, c = _active_columns(j0, row_lo, row_hi, nx)
         if two_d:
-            outflow += dx * _y_face_row(j0, (j0 - 1) % 3, j0 % 3, nx2, ring, z, kind, g,
+            outflow += dx * _y_face_row(j0, (j0 - 1) % 3, j0 % 3, a, c, ring, z, kind, g,
                                         tangential, viscosity, dy, south, wall_y, j0 == 1)
         for j in range(j0, j1):
+            # active columns of this row (a..c) and of the next one in the block (an..cn)
+            an, cn = a, c
+            if j + 1 < j1:
+                an, cn = _active_columns(j + 1, row_lo, row_hi, nx)
             jn = j + 1
             if jn >= j1 - 1:
                 ring[:, jn % 3, :] = edges[b + 1, :, jn - (j1 - 1), :]
@@ -589,10 +635,11 @@ def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter
                 predict_row(jn, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter, two_d,
                             source_x, source_y, manning, ring, jn % 3)
             if two_d:
-                outflow += dx * _y_face_row(jn, j % 3, jn % 3, nx2, ring, z, kind, g,
-                                            tangential, viscosity, dy, north, wall_y, True)
+                outflow += dx * _y_face_row(jn, j % 3, jn % 3, min(a, an), max(c, cn), ring, z,
+                                            kind, g, tangential, viscosity, dy, north, wall_y,
+                                            True)
             sj = j % 3
-            for i in range(1, nx2):
+            for i in range(a, c + 2 if c >= a else a):
                 f0, f1, f2, el, er, zf, fw, osign = _x_face(j, sj, i, ring, z, kind, g,
                                                             tangential, viscosity, dx)
                 fx[0, i] = f0
@@ -604,7 +651,7 @@ def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter
                 if kind[j, i - 1] == SOLID or kind[j, i] == SOLID:
                     wall_x[j, i] = fw
                 outflow += dy * osign * f0
-            for i in range(1, nx2 - 1):
+            for i in range(a, c + 1):
                 if kind[j, i] != FLUID:
                     continue
                 d_eta = (fx[0, i + 1] - fx[0, i]) / dx
@@ -661,6 +708,7 @@ def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter
                         smax = sx
             if two_d:
                 south, north = north, south
+            a, c = an, cn
         block_stats[b, 0] = smax
         block_stats[b, 1] = volume
         block_stats[b, 2] = outflow

@@ -70,6 +70,8 @@ class _Workspace:
     """Arrays the kernels write each step (allocated once)."""
 
     edges: np.ndarray  # predicted rows at the block boundaries (see kernels.step)
+    row_lo: np.ndarray  # first / last column of each row holding water
+    row_hi: np.ndarray
     wall_x: np.ndarray
     wall_y: np.ndarray
     block_stats: np.ndarray = field(default_factory=lambda: np.zeros((1, 6)))
@@ -124,6 +126,8 @@ class ShallowWaterModel:
         nb = kernels.default_blocks(grid.cells)
         self._ws = _Workspace(
             edges=np.zeros((nb + 1, kernels.N_PRED, 2, shape[1])),
+            row_lo=np.zeros(shape[0], dtype=np.int64),
+            row_hi=np.zeros(shape[0], dtype=np.int64),
             wall_x=np.zeros(shape), wall_y=np.zeros(shape),
             block_stats=np.zeros((nb, 6)),
         )
@@ -301,10 +305,15 @@ class ShallowWaterModel:
         ws = self._ws
         two_d = not g.one_dimensional
         self._fill_ghosts()
+        if self.structures:
+            # faces of structures in dry regions are skipped by the kernel: no stale forces
+            ws.wall_x.fill(0.0)
+            ws.wall_y.fill(0.0)
         self._kernels[0](self._eta, self._qx, self._qy, self._z, self._kind, self._source_x,
                          self._source_y, dt, g.dx, g.dy, p.gravity, p.dry_depth, self._limiter,
                          p.manning, self._riemann, p.eddy_viscosity, two_d, ws.wall_x,
-                         ws.wall_y, ws.block_stats.shape[0], ws.edges, ws.block_stats)
+                         ws.wall_y, ws.block_stats.shape[0], ws.edges, ws.row_lo, ws.row_hi,
+                         ws.block_stats)
         return ws.block_stats
 
     # ------------------------------------------------------------------ forces

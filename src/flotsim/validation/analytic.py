@@ -232,7 +232,7 @@ def bump_jump_case(ctx: Context) -> list[Metric]:
                east=Boundary("level", np.zeros(1), np.array([h_out])))
     m.set_state(np.maximum(h_out, m.bed))
     volume0 = m.volume
-    run_to(m, 200.0, 0.8)
+    run_to(m, 300.0, 0.8)
     he = analytic.bump_steady(x, q=q, h_out=h_out)
     h = m.depth[0]
     qx = m.discharge[0][0]
