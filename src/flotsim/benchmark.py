@@ -38,19 +38,25 @@ class BenchmarkResult:
         return self.cells / statistics.median(self.seconds_per_step)
 
 
-def dam_break_model(n: int) -> ShallowWaterModel:
-    """The benchmark's model on ``n x n`` cells, set to its initial state."""
+def dam_break_model(n: int, downstream: float = 0.0) -> ShallowWaterModel:
+    """The benchmark's model on ``n x n`` cells, set to its initial state.
+
+    ``downstream`` is the initial depth (m) east of the dam: 0 for the standard wet/dry
+    benchmark, > 0 for a fully wet variant.
+    """
     grid = Grid(0.0, 100.0, 0.0, 100.0, 100.0 / n)
     model = ShallowWaterModel(grid, np.zeros((grid.ny, grid.nx)),
                               SWEParameters(limiter="minmod", riemann="hllc"))
     xx, _ = grid.centres()
-    model.set_state(np.where(xx < 50.0, 1.0, 0.0))
+    model.set_state(np.where(xx < 50.0, 1.0, downstream))
     return model
 
 
-def run_benchmark(n: int = 1000, steps: int = 20, repeats: int = 3) -> BenchmarkResult:
-    """Time ``repeats`` batches of ``steps`` steps on ``n x n`` cells."""
-    model = dam_break_model(n)
+def run_benchmark(n: int = 1000, steps: int = 20, repeats: int = 3,
+                  downstream: float = 0.0) -> BenchmarkResult:
+    """Time ``repeats`` batches of ``steps`` steps on ``n x n`` cells (see
+    :func:`dam_break_model` for ``downstream``)."""
+    model = dam_break_model(n, downstream)
     for _ in range(20):
         model.time_step(model.max_time_step(0.5))
     per_step = []
