@@ -35,7 +35,8 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """Build the full ``flotsim`` argument parser."""
-    parser = _Parser(prog="flotsim", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="flotsim", description="flotsim: floating debris in violent shallow "
+                     "flows (shallow-water model coupled with rigid floating bodies)")
     from flotsim import __version__
 
     parser.add_argument("--version", action="version", version=f"flotsim {__version__}")
