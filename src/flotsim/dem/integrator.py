@@ -8,7 +8,8 @@ the current positions, then positions with the new velocities.  :func:`advance` 
 time step dt with n = ceil(dt / dt_s) equal sub-steps, dt_s from
 :func:`flotsim.dem.stable_substep`; the fluid force, torque and bed normal load are held
 constant over dt.  The whole sub-step loop runs inside one compiled function (no Python per
-sub-step).
+sub-step); with fewer than :data:`SERIAL_BELOW` active bodies it runs on one thread.  The
+result does not depend on the number of threads.
 
 **Bed friction.**  A body with bed normal load N > 0 (given by the coupling:
 N = max(0, m g - F_buoyancy)) is grounded:
@@ -36,26 +37,27 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
-from numba import njit, prange
 from numpy.typing import ArrayLike, NDArray
 
-from flotsim.dem.contacts import (
+from flotsim.dem.contacts import contact_stiffness, stable_substep
+from flotsim.dem.kernels import (  # noqa: F401  (integrate_substep re-exported)
     N_WALL_TARGETS,
-    build_cell_list,
-    contact_forces,
-    contact_stiffness,
-    stable_substep,
+    STATUS_HISTORY_FULL,
+    STATUS_OK,
+    STATUS_TARGETS_FULL,
+    integrate_substep,
+    run_substeps,
 )
 from flotsim.dem.obstacles import SIDE_NAMES, WALL_NAMES, Structures, Walls
 from flotsim.dem.params import DemParams
 from flotsim.dem.state import TARGET_SLOTS, BodyState
 from flotsim.errors import BlowUpError
 
-_STATUS_OK = 0
-_STATUS_HISTORY_FULL = 1
-_STATUS_TARGETS_FULL = 2
-_STATUS_NONFINITE = 3
+#: below this many active bodies the sub-steps run on one thread: a parallel region costs more
+#: than the work it shares out, and much more when the cores are busy with other processes.
+SERIAL_BELOW = 2000
 
 
 @dataclass(frozen=True, slots=True)
@@ -143,349 +145,80 @@ class StepReport:
 
 
 # ---------------------------------------------------------------------------------------------
-# kernels
-# ---------------------------------------------------------------------------------------------
-@njit(cache=True, parallel=True)
-def integrate_substep(
-    x, y, heading, u, v, omega, mass, inertia, active,
-    contact_force, contact_torque, fluid_force, fluid_torque, bed_load,
-    mu_s, mu_k, dt, one_dimensional, wall_pos, wall_open, t_end, exit_time, exit_side,
-    overflow, max_overlap, x_ref, y_ref,
-):  # fmt: skip
-    """One semi-implicit Euler step of every active body, with Coulomb bed friction.
-
-    The same parallel loop also checks the sub-step (one parallel region instead of two).
-
-    Parameters
-    ----------
-    x, y, heading, u, v, omega : ndarray, shape (n,)
-        Updated in place (m, rad, m/s, rad/s).
-    mass, inertia : ndarray, shape (n,)
-        kg, kg m^2.
-    active : ndarray of bool, shape (n,)
-        Updated in place (bodies leaving through an open side).
-    contact_force, fluid_force : ndarray, shape (n, 2)
-        N.
-    contact_torque, fluid_torque : ndarray, shape (n,)
-        N m.
-    bed_load : ndarray, shape (n,)
-        Bed normal load N >= 0 (N).
-    mu_s, mu_k : float
-        Static and kinetic bed friction coefficients.
-    dt : float
-        Sub-step (s).
-    one_dimensional : bool
-        Move along x only: y, v, heading and omega are left untouched (the y force and the
-        torque are ignored, and bed friction sees the x velocity only).
-    wall_pos : ndarray, shape (4,)
-        x_min, x_max, y_min, y_max (m).
-    wall_open : ndarray of bool, shape (4,)
-        Open sides.
-    t_end : float
-        Time at the end of the sub-step (s), recorded as the exit time.
-    exit_time, exit_side : ndarray, shape (n,)
-        Written for bodies that leave.
-    overflow, max_overlap : ndarray, shape (n,)
-        Slot overflow flags and overlap ratios of :func:`flotsim.dem.contacts.contact_forces`.
-    x_ref, y_ref : ndarray, shape (n,)
-        Positions (m) at which the cell list was built.
-
-    Returns
-    -------
-    n_hist, n_targ, n_bad : int
-        Bodies whose history slots overflowed, whose target slots overflowed, and active
-        bodies with a non-finite state after the step.
-    d2 : float
-        Largest squared displacement (m^2) of an active body since the cell list was built.
-    mov : float
-        Largest overlap ratio of the sub-step.
-    """
-    n_hist = 0
-    n_targ = 0
-    n_bad = 0
-    d2 = 0.0
-    mov = 0.0
-    for i in prange(x.shape[0]):
-        if overflow[i] == 1:
-            n_hist += 1
-        elif overflow[i] == 2:
-            n_targ += 1
-        mov = max(mov, max_overlap[i])
-        if not active[i]:
-            continue
-        m = mass[i]
-        fx = contact_force[i, 0] + fluid_force[i, 0]
-        fy = contact_force[i, 1] + fluid_force[i, 1]
-        tq = contact_torque[i] + fluid_torque[i]
-        if one_dimensional:
-            fy = 0.0
-            tq = 0.0
-        load = bed_load[i]
-        ui = u[i]
-        vi = v[i]
-        if one_dimensional:
-            vi = 0.0
-        if load > 0.0:
-            if ui == 0.0 and vi == 0.0 and math.sqrt(fx * fx + fy * fy) <= mu_s * load:
-                pass  # static friction holds: stays exactly at rest
-            else:
-                ut = ui + dt * fx / m
-                vt = vi + dt * fy / m
-                speed = math.sqrt(ut * ut + vt * vt)
-                dv = dt * mu_k * load / m
-                if speed <= dv:
-                    ui = 0.0
-                    vi = 0.0
-                else:
-                    scale = 1.0 - dv / speed
-                    ui = ut * scale
-                    vi = vt * scale
-        else:
-            ui += dt * fx / m
-            vi += dt * fy / m
-        w = omega[i]
-        if one_dimensional:
-            w = 0.0
-        else:
-            inert = inertia[i]
-            if load > 0.0:
-                lever = (2.0 / 3.0) * math.sqrt(2.0 * inert / m)
-                if not (w == 0.0 and abs(tq) <= mu_s * load * lever):
-                    wt = w + dt * tq / inert
-                    dw = dt * mu_k * load * lever / inert
-                    if abs(wt) <= dw:
-                        w = 0.0
-                    else:
-                        w = wt - math.copysign(dw, wt)
-            else:
-                w += dt * tq / inert
-        u[i] = ui
-        x[i] += dt * ui
-        if not one_dimensional:
-            v[i] = vi
-            omega[i] = w
-            y[i] += dt * vi
-            heading[i] += dt * w
-            if abs(heading[i]) > 2.0 * math.pi:
-                heading[i] -= 2.0 * math.pi * np.round(heading[i] / (2.0 * math.pi))
-        side = -1
-        if wall_open[0] and x[i] < wall_pos[0]:
-            side = 0
-        elif wall_open[1] and x[i] > wall_pos[1]:
-            side = 1
-        elif wall_open[2] and y[i] < wall_pos[2]:
-            side = 2
-        elif wall_open[3] and y[i] > wall_pos[3]:
-            side = 3
-        if side >= 0:
-            active[i] = False
-            exit_side[i] = side
-            exit_time[i] = t_end
-            u[i] = 0.0
-            v[i] = 0.0
-            omega[i] = 0.0
-        elif not (
-            math.isfinite(x[i]) and math.isfinite(y[i]) and math.isfinite(heading[i])
-            and math.isfinite(u[i]) and math.isfinite(v[i]) and math.isfinite(omega[i])
-        ):  # fmt: skip
-            n_bad += 1
-        else:
-            dx = x[i] - x_ref[i]
-            dy = y[i] - y_ref[i]
-            d2 = max(d2, dx * dx + dy * dy)
-    return n_hist, n_targ, n_bad, d2, mov
-
-
-@njit(cache=True)
-def _first_bad(active, x, y, heading, u, v, omega, overflow):
-    """(status, body) of the first body in error (serial; only called after an error)."""
-    for i in range(x.shape[0]):
-        if overflow[i] == 1:
-            return _STATUS_HISTORY_FULL, i
-        if overflow[i] == 2:
-            return _STATUS_TARGETS_FULL, i
-        if active[i] and not (
-            math.isfinite(x[i]) and math.isfinite(y[i]) and math.isfinite(heading[i])
-            and math.isfinite(u[i]) and math.isfinite(v[i]) and math.isfinite(omega[i])
-        ):  # fmt: skip
-            return _STATUS_NONFINITE, i
-    return _STATUS_OK, -1
-
-
-@njit(cache=True)
-def _bookkeeping(
-    touch_count, touch_target, touch_force,
-    ev_count, ev_target, ev_start, ev_last, ev_peak, ev_impulse,
-    t0, dt, target_sum, target_peak, ev_buf, ev_n,
-):  # fmt: skip
-    """Serial pass after a sub-step: impact events and target force sums.
-
-    Events of targets no longer touched are closed into ``ev_buf`` (rows: body, target,
-    t_start, t_end, peak normal force, impulse; enlarged when full).  Returns (status, event
-    buffer, events stored, offending body or -1).
-    """
-    n = touch_count.shape[0]
-    t1 = t0 + dt
-    n_targets = target_sum.shape[0]
-    sub = np.zeros((n_targets, 3))
-    for i in range(n):
-        nt = touch_count[i]
-        ne = ev_count[i]
-        if nt == 0 and ne == 0:
-            continue
-        for q in range(nt):
-            tg = touch_target[i, q]
-            sub[tg, 0] += touch_force[i, q, 0]
-            sub[tg, 1] += touch_force[i, q, 1]
-            sub[tg, 2] += touch_force[i, q, 2]
-        w = 0
-        for k in range(ne):
-            tg = ev_target[i, k]
-            found = -1
-            for q in range(nt):
-                if touch_target[i, q] == tg:
-                    found = q
-            if found < 0:
-                if ev_n >= ev_buf.shape[0]:
-                    grown = np.empty((2 * ev_buf.shape[0] + 16, 6))
-                    grown[:ev_n] = ev_buf[:ev_n]
-                    ev_buf = grown
-                ev_buf[ev_n, 0] = i
-                ev_buf[ev_n, 1] = tg
-                ev_buf[ev_n, 2] = ev_start[i, k]
-                ev_buf[ev_n, 3] = ev_last[i, k]
-                ev_buf[ev_n, 4] = ev_peak[i, k]
-                ev_buf[ev_n, 5] = ev_impulse[i, k]
-                ev_n += 1
-            else:
-                fn = touch_force[i, found, 0]
-                ev_target[i, w] = tg
-                ev_start[i, w] = ev_start[i, k]
-                ev_last[i, w] = t1
-                ev_peak[i, w] = max(ev_peak[i, k], fn)
-                ev_impulse[i, w] = ev_impulse[i, k] + fn * dt
-                w += 1
-        n_kept = w
-        for q in range(nt):
-            tg = touch_target[i, q]
-            known = False
-            for k in range(n_kept):
-                if ev_target[i, k] == tg:
-                    known = True
-            if not known:
-                if w >= ev_target.shape[1]:
-                    return _STATUS_TARGETS_FULL, ev_buf, ev_n, i
-                fn = touch_force[i, q, 0]
-                ev_target[i, w] = tg
-                ev_start[i, w] = t0
-                ev_last[i, w] = t1
-                ev_peak[i, w] = fn
-                ev_impulse[i, w] = fn * dt
-                w += 1
-        ev_count[i] = w
-    for tg in range(n_targets):
-        target_sum[tg, 0] += sub[tg, 0] * dt
-        target_sum[tg, 1] += sub[tg, 1] * dt
-        target_sum[tg, 2] += sub[tg, 2] * dt
-        target_peak[tg] = max(target_peak[tg], sub[tg, 0])
-    return _STATUS_OK, ev_buf, ev_n, -1
-
-
-@njit(cache=True)
-def _run_substeps(
-    n_sub, dt, t_start,
-    x, y, heading, u, v, omega, mass, inertia, radius, half_length, axis_offset, active,
-    fluid_force, fluid_torque, bed_load, one_dimensional,
-    wall_pos, wall_closed, wall_open,
-    edge_a, edge_b, edge_normal, edge_structure, edge_prev,
-    eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
-    k_n, k_t, zeta, mu, mu_s, mu_k, cell_size,
-    h_count, h_partner, h_disp, h2_count, h2_partner, h2_disp,
-    ev_count, ev_target, ev_start, ev_last, ev_peak, ev_impulse,
-    exit_time, exit_side, target_sum, target_peak, ev_buf,
-):  # fmt: skip
-    """Run ``n_sub`` sub-steps; returns (status, sub-steps done, offending body, history
-    arrays now current, event buffer, events stored, largest overlap ratio).
-
-    The cell list is built with cells of ``cell_size`` (the largest centre distance of two
-    touching capsules) plus a skin of 5 % and kept while no body has moved by more than half
-    the skin since it was built: then every pair within reach still lies in neighbouring
-    cells, so the contacts found are exactly those of a rebuild every sub-step.
-    """
-    n = x.shape[0]
-    force = np.zeros((n, 2))
-    torque = np.zeros(n)
-    touch_count = np.zeros(n, dtype=np.int64)
-    touch_target = np.zeros((n, ev_target.shape[1]), dtype=np.int64)
-    touch_force = np.zeros((n, ev_target.shape[1], 3))
-    max_ov = np.zeros(n)
-    overflow = np.zeros(n, dtype=np.int64)
-    axis_x = np.zeros(n)
-    axis_y = np.zeros(n)
-    inv_mass = 1.0 / mass
-    x_ref = x.copy()
-    y_ref = y.copy()
-    ev_n = 0
-    mov_all = 0.0
-    max_cells = max(4 * n, 1024)
-    skin = 0.05 * cell_size
-    rebuild_d2 = (0.5 * skin) ** 2
-    start, bodies, body_cell, gx0, gy0, h, nx, ny = build_cell_list(
-        x, y, active, cell_size + skin, max_cells
-    )
-    for k in range(n_sub):
-        t0 = t_start + k * dt
-        contact_forces(
-            x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset, active,
-            start, bodies, body_cell, nx, ny,
-            wall_pos, wall_closed,
-            edge_a, edge_b, edge_normal, edge_structure, edge_prev,
-            eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
-            k_n, k_t, zeta, mu, dt,
-            h_count, h_partner, h_disp, h2_count, h2_partner, h2_disp,
-            force, torque, touch_count, touch_target, touch_force, max_ov, overflow,
-            axis_x, axis_y,
-        )  # fmt: skip
-        n_hist, n_targ, n_bad, d2, mov = integrate_substep(
-            x, y, heading, u, v, omega, mass, inertia, active,
-            force, torque, fluid_force, fluid_torque, bed_load,
-            mu_s, mu_k, dt, one_dimensional, wall_pos, wall_open, t0 + dt, exit_time, exit_side,
-            overflow, max_ov, x_ref, y_ref,
-        )  # fmt: skip
-        h_count, h2_count = h2_count, h_count
-        h_partner, h2_partner = h2_partner, h_partner
-        h_disp, h2_disp = h2_disp, h_disp
-        mov_all = max(mov_all, mov)
-        if n_hist + n_targ + n_bad > 0:
-            status, bad = _first_bad(active, x, y, heading, u, v, omega, overflow)
-            return status, k, bad, h_count, h_partner, h_disp, ev_buf, ev_n, mov_all
-        status, ev_buf, ev_n, bad = _bookkeeping(
-            touch_count, touch_target, touch_force,
-            ev_count, ev_target, ev_start, ev_last, ev_peak, ev_impulse,
-            t0, dt, target_sum, target_peak, ev_buf, ev_n,
-        )  # fmt: skip
-        if status != _STATUS_OK:
-            return status, k, bad, h_count, h_partner, h_disp, ev_buf, ev_n, mov_all
-        if d2 > rebuild_d2 and k + 1 < n_sub:
-            start, bodies, body_cell, gx0, gy0, h, nx, ny = build_cell_list(
-                x, y, active, cell_size + skin, max_cells
-            )
-            x_ref[:] = x
-            y_ref[:] = y
-    return _STATUS_OK, n_sub, -1, h_count, h_partner, h_disp, ev_buf, ev_n, mov_all
-
-
-# ---------------------------------------------------------------------------------------------
 # public entry point
 # ---------------------------------------------------------------------------------------------
 def _vector(a: ArrayLike | None, n: int, cols: int | None, name: str) -> NDArray[np.float64]:
     shape = (n,) if cols is None else (n, cols)
     if a is None:
         return np.zeros(shape)
-    out = np.ascontiguousarray(np.broadcast_to(np.asarray(a, dtype=np.float64), shape))
+    # a fresh writable copy: read-only views would compile another specialisation of the kernels
+    out = np.array(np.broadcast_to(np.asarray(a, dtype=np.float64), shape), order="C")
     if not np.all(np.isfinite(out)):
         raise BlowUpError(f"non-finite {name} passed to the DEM")
     return out
+
+
+_STATE_ARRAYS = {
+    **dict.fromkeys(
+        ("x", "y", "heading", "u", "v", "omega", "mass", "inertia", "radius", "half_length",
+         "axis_offset", "exit_time", "hist_disp", "event_start", "event_last", "event_peak",
+         "event_impulse"),
+        np.float64,
+    ),
+    **dict.fromkeys(
+        ("exit_side", "hist_count", "hist_partner", "event_count", "event_target"), np.int64
+    ),
+    "active": np.bool_,
+}  # fmt: skip
+
+
+def _normalise_state(state: BodyState) -> None:
+    """Replace state arrays that are strided, read-only or of another dtype by C-ordered
+    writable copies, so the compiled kernels always see the same types (one cached build)."""
+    for name, dtype in _STATE_ARRAYS.items():
+        a = getattr(state, name)
+        if not (
+            isinstance(a, np.ndarray)
+            and a.dtype == dtype
+            and a.flags.c_contiguous
+            and a.flags.writeable
+        ):
+            setattr(state, name, np.array(a, dtype=dtype, order="C"))
+
+
+def _scratch(state: BodyState) -> tuple[tuple, tuple]:
+    """Work arrays of :func:`flotsim.dem.kernels.run_substeps`, kept in ``state.scratch``.
+
+    Returns the spare contact history (count, partner, displacement) and the per-body scratch
+    arrays; reallocated only when the number of bodies or history slots changes.
+    """
+    n, slots = state.n, state.hist_partner.shape[1]
+    key = (n, slots, TARGET_SLOTS)
+    if state.scratch.get("key") != key:
+        state.scratch.clear()
+        state.scratch["key"] = key
+        state.scratch["h2"] = (
+            np.zeros(n, dtype=np.int64),
+            np.zeros((n, slots), dtype=np.int64),
+            np.zeros((n, slots, 2)),
+        )
+        state.scratch["work"] = (
+            np.zeros((n, 2)),  # force
+            np.zeros(n),  # torque
+            np.zeros(n, dtype=np.int64),  # touch_count
+            np.zeros((n, TARGET_SLOTS), dtype=np.int64),  # touch_target
+            np.zeros((n, TARGET_SLOTS, 3)),  # touch_force
+            np.zeros(n),  # max overlap
+            np.zeros(n, dtype=np.int64),  # overflow
+            np.zeros(n),  # axis_x
+            np.zeros(n),  # axis_y
+            np.zeros(n),  # x_ref
+            np.zeros(n),  # y_ref
+        )
+    h2 = state.scratch["h2"]
+    if h2[1] is state.hist_partner:  # the history and its spare swap every sub-step
+        raise AssertionError("contact history aliases its spare")
+    return h2, state.scratch["work"]
 
 
 def advance(
@@ -538,6 +271,7 @@ def advance(
         raise ValueError(f"dt must be positive and finite, got {dt!r}")
     n = state.n
     state.ensure_history(params.contact_slots)
+    _normalise_state(state)
     ff = _vector(fluid_force, n, 2, "fluid force")
     tf = _vector(fluid_torque, n, None, "fluid torque")
     bed = _vector(bed_normal_load, n, None, "bed normal load")
@@ -563,37 +297,44 @@ def advance(
     target_sum = np.zeros((n_targets, 3))
     target_peak = np.zeros(n_targets)
     was_active = state.active.copy()
-    h2 = (
-        np.zeros_like(state.hist_count),
-        np.empty_like(state.hist_partner),
-        np.empty_like(state.hist_disp),
-    )
-    status, done, bad, hc, hp, hd, ev_buf, ev_n, mov = _run_substeps(
-        n_sub, dt_sub, float(state.time),
-        state.x, state.y, state.heading, state.u, state.v, state.omega, state.mass,
-        state.inertia, state.radius, state.half_length, state.axis_offset, state.active,
-        ff, tf, bed, bool(one_dimensional),
-        wall_pos, wall_closed, wall_open,
-        structures.edge_start, structures.edge_end, structures.edge_normal,
-        structures.edge_structure, structures.edge_prev,
-        grid.x0, grid.y0, grid.cell_size, grid.nx, grid.ny, grid.cell_start, grid.cell_edges,
-        k_n, params.tangential_stiffness_ratio * k_n, params.damping_ratio, params.friction,
-        params.bed_friction, params.kinetic_bed, cell_size,
-        state.hist_count, state.hist_partner, state.hist_disp, *h2,
-        state.event_count, state.event_target, state.event_start, state.event_last,
-        state.event_peak, state.event_impulse,
-        state.exit_time, state.exit_side, target_sum, target_peak, np.empty((16, 6)),
-    )  # fmt: skip
+    h2, scratch = _scratch(state)
+    threads = numba.get_num_threads()
+    if threads > 1 and int(np.count_nonzero(state.active)) < SERIAL_BELOW:
+        numba.set_num_threads(1)
+    try:
+        result = run_substeps(
+            n_sub, dt_sub, float(state.time),
+            state.x, state.y, state.heading, state.u, state.v, state.omega, state.mass,
+            state.inertia, state.radius, state.half_length, state.axis_offset, state.active,
+            ff, tf, bed, bool(one_dimensional),
+            wall_pos, wall_closed, wall_open,
+            structures.edge_start, structures.edge_end, structures.edge_normal,
+            structures.edge_structure, structures.edge_prev,
+            grid.x0, grid.y0, grid.cell_size, grid.nx, grid.ny, grid.cell_start, grid.cell_edges,
+            k_n, params.tangential_stiffness_ratio * k_n, params.damping_ratio, params.friction,
+            params.bed_friction, params.kinetic_bed, cell_size,
+            state.hist_count, state.hist_partner, state.hist_disp, *h2,
+            state.event_count, state.event_target, state.event_start, state.event_last,
+            state.event_peak, state.event_impulse,
+            state.exit_time, state.exit_side, target_sum, target_peak, np.empty((16, 6)),
+            *scratch,
+        )  # fmt: skip
+    finally:
+        if numba.get_num_threads() != threads:
+            numba.set_num_threads(threads)
+    status, done, bad, hc, hp, hd, ev_buf, ev_n, mov = result
+    if hp is h2[1]:  # odd number of sub-steps: the spare now holds the history
+        state.scratch["h2"] = (state.hist_count, state.hist_partner, state.hist_disp)
     state.hist_count, state.hist_partner, state.hist_disp = hc, hp, hd
-    state.time = float(state.time) + (dt if status == _STATUS_OK else (done + 1) * dt_sub)
-    if status != _STATUS_OK:
+    state.time = float(state.time) + (dt if status == STATUS_OK else (done + 1) * dt_sub)
+    if status != STATUS_OK:
         name = state.names[bad] if 0 <= bad < n else "?"
-        if status == _STATUS_HISTORY_FULL:
+        if status == STATUS_HISTORY_FULL:
             msg = (
                 f"body {name!r} has more than {params.contact_slots} simultaneous contacts "
                 "(raise DemParams.contact_slots)"
             )
-        elif status == _STATUS_TARGETS_FULL:
+        elif status == STATUS_TARGETS_FULL:
             msg = f"body {name!r} touches more than {TARGET_SLOTS} walls/structures at once"
         else:
             msg = f"non-finite position or velocity of body {name!r} in the DEM"

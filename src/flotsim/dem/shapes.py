@@ -49,10 +49,17 @@ SHAPE_CODES: dict[str, int] = {
 SHAPE_NAMES: dict[int, str] = {SHAPE_DISC: "disc", SHAPE_CYLINDER: "cylinder", SHAPE_BOX: "box"}
 
 
+def _full(a: ArrayLike, n: int) -> NDArray[np.float64]:
+    """``a`` broadcast to shape (n,) as a fresh C-ordered, writable float64 array."""
+    return np.array(np.broadcast_to(np.asarray(a, dtype=np.float64), (n,)), order="C")
+
+
 def _as_arrays(shape: ArrayLike, dims: ArrayLike) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
     """Return ``shape`` as int64 (n,) and ``dims`` as float64 (n, 3), validated."""
-    code = np.atleast_1d(np.asarray(shape, dtype=np.int64))
-    d = np.atleast_2d(np.asarray(dims, dtype=np.float64))
+    # fresh C-ordered, writable copies: the kernels then always see the same array types (a
+    # read-only or strided input would compile, and cache, another specialisation)
+    code = np.array(np.atleast_1d(np.asarray(shape, dtype=np.int64)), order="C")
+    d = np.array(np.atleast_2d(np.asarray(dims, dtype=np.float64)), order="C")
     if d.shape[1] != 3 or d.shape[0] != code.shape[0]:
         raise ValueError(f"dims must have shape (n, 3) with n = {code.shape[0]}, got {d.shape}")
     if np.any((code < 0) | (code > 2)):
@@ -300,16 +307,16 @@ def equilibrium_draft(
         Water density rho_w (kg/m^3).
     """
     code, d = _as_arrays(shape, dims)
-    ratio = np.broadcast_to(np.asarray(density, dtype=np.float64) / water_density, code.shape)
+    ratio = _full(np.asarray(density, dtype=np.float64) / water_density, code.shape[0])
     out = np.empty(code.shape[0])
-    _draft_kernel(code, d, np.ascontiguousarray(ratio), out)
+    _draft_kernel(code, d, ratio, out)
     return out
 
 
 def volume_below(shape: ArrayLike, dims: ArrayLike, level: ArrayLike) -> NDArray[np.float64]:
     """Geometric volume (m^3), shape (n,), of each body below ``level`` (m) above its bottom."""
     code, d = _as_arrays(shape, dims)
-    lv = np.ascontiguousarray(np.broadcast_to(np.asarray(level, dtype=np.float64), code.shape))
+    lv = _full(level, code.shape[0])
     out = np.empty(code.shape[0])
     _volume_below_kernel(code, d, lv, out)
     return out
@@ -422,7 +429,7 @@ def _face_geometry(shape, dims, heading, direction, level):
     n = code.shape[0]
 
     def full(a):
-        return np.ascontiguousarray(np.broadcast_to(np.asarray(a, dtype=np.float64), (n,)))
+        return _full(a, n)
 
     width = np.empty(n)
     area = np.empty(n)
@@ -530,7 +537,7 @@ def face_points(
     nb = code.shape[0]
 
     def full(a):
-        return np.ascontiguousarray(np.broadcast_to(np.asarray(a, dtype=np.float64), (nb,)))
+        return _full(a, nb)
 
     back = np.empty((nb, n, 2))
     front = np.empty((nb, n, 2))
@@ -596,7 +603,7 @@ def footprint_polygon(
     nb = code.shape[0]
 
     def full(a):
-        return np.ascontiguousarray(np.broadcast_to(np.asarray(a, dtype=np.float64), (nb,)))
+        return _full(a, nb)
 
     out = np.empty((nb, n_vertices, 2))
     _polygon_kernel(code, d, full(x), full(y), full(heading), out)

@@ -67,8 +67,10 @@ class BodyState:
 
     The remaining fields are the contact history (per body: ``hist_count`` used slots, partner
     ids ``hist_partner`` (n, S) and accumulated tangential displacements ``hist_disp`` (n, S, 2),
-    m) and the open wall/structure contact events (``event_*``, (n, TARGET_SLOTS)); they are
-    part of the dynamical state and are carried from one call of ``advance`` to the next.
+    m; a body-body pair is stored once, by one of its two bodies, see
+    :mod:`flotsim.dem.contacts`) and the open wall/structure contact events (``event_*``,
+    (n, TARGET_SLOTS)); they are part of the dynamical state and are carried from one call of
+    ``advance`` to the next.
     """
 
     names: list[str]
@@ -100,6 +102,8 @@ class BodyState:
     event_last: NDArray[np.float64] = field(default=None, repr=False)  # type: ignore[assignment]
     event_peak: NDArray[np.float64] = field(default=None, repr=False)  # type: ignore[assignment]
     event_impulse: NDArray[np.float64] = field(default=None, repr=False)  # type: ignore[assignment]
+    #: work arrays of :func:`flotsim.dem.advance`, reused between calls (not state)
+    scratch: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         n = self.shape.shape[0]
@@ -315,6 +319,7 @@ class BodyState:
         for name in self.__dataclass_fields__:
             val = getattr(self, name)
             kw[name] = val.copy() if isinstance(val, np.ndarray | list) else val
+        kw["scratch"] = {}
         return BodyState(**kw)
 
 
