@@ -14,7 +14,12 @@ from flotsim.dem.contacts import (
 )
 from flotsim.dem.integrator import ExitRecord, ImpactEvent, StepReport, advance, open_impacts
 from flotsim.dem.obstacles import SIDE_NAMES, WALL_NAMES, Structures, Walls
-from flotsim.dem.params import DemParams, damping_ratio
+from flotsim.dem.params import (
+    MAX_DAMPING_RATIO,
+    DemParams,
+    damping_ratio,
+    restitution_from_damping,
+)
 from flotsim.dem.shapes import (
     SHAPE_BOX,
     SHAPE_CODES,
@@ -41,6 +46,7 @@ from flotsim.dem.shapes import (
 from flotsim.dem.state import TARGET_SLOTS, BodyState
 
 __all__ = [
+    "MAX_DAMPING_RATIO",
     "SHAPE_BOX",
     "SHAPE_CODES",
     "SHAPE_CYLINDER",
@@ -72,6 +78,7 @@ __all__ = [
     "mass_from_density",
     "open_impacts",
     "projected_width",
+    "restitution_from_damping",
     "stable_substep",
     "submerged_face_area",
     "submerged_height",

@@ -364,10 +364,11 @@ def contact_forces(
 
     A first parallel loop over the bodies resets the outputs and adds the wall and structure
     contacts.  Body-body pairs are then evaluated once each (Newton's third law) over the
-    forward half of the 3 x 3 cell neighbourhood -- the rest of the own cell and the cells
-    (+1, 0), (-1, +1), (0, +1), (+1, +1) -- by the body that comes first (its *owner*, which
-    also keeps the pair's history), in two parallel phases over strips of cells that never
-    write to the same body (no races; the result does not depend on the number of threads).
+    forward half of the 3 x 3 cell neighbourhood -- the rest of the own cell and the cells at
+    (minor, major) offsets (+1, 0), (-1, +1), (0, +1), (+1, +1) -- by the body that comes
+    first (its *owner*, which also keeps the pair's history), in two parallel phases over
+    strips of cells that never write to the same body (no races; the result does not depend
+    on the number of threads).
 
     Parameters
     ----------
