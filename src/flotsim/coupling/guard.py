@@ -20,6 +20,8 @@ import math
 import numpy as np
 from numba import njit
 
+from flotsim.dem.kernels import closest_points
+
 __all__ = ["contacts_possible", "segment_gap", "travel_bound"]
 
 
@@ -42,47 +44,12 @@ def travel_bound(u, v, omega, force, mass, reach, active, dt, safety):
 
 
 @njit(cache=True)
-def _clamp01(v):
-    return min(max(v, 0.0), 1.0)
-
-
-@njit(cache=True)
 def segment_gap(p1x, p1y, q1x, q1y, p2x, p2y, q2x, q2y):
-    """Shortest distance (m) between segments p1-q1 and p2-q2 (either may be a point)."""
-    d1x = q1x - p1x
-    d1y = q1y - p1y
-    d2x = q2x - p2x
-    d2y = q2y - p2y
-    rx = p1x - p2x
-    ry = p1y - p2y
-    a = d1x * d1x + d1y * d1y
-    e = d2x * d2x + d2y * d2y
-    f = d2x * rx + d2y * ry
-    tiny = 1e-300
-    if a <= tiny and e <= tiny:
-        s = 0.0
-        t = 0.0
-    elif a <= tiny:
-        s = 0.0
-        t = _clamp01(f / e)
-    else:
-        c = d1x * rx + d1y * ry
-        if e <= tiny:
-            t = 0.0
-            s = _clamp01(-c / a)
-        else:
-            b = d1x * d2x + d1y * d2y
-            denom = a * e - b * b
-            s = _clamp01((b * f - c * e) / denom) if denom > 1e-14 * a * e else 0.0
-            t = (b * s + f) / e
-            if t < 0.0:
-                t = 0.0
-                s = _clamp01(-c / a)
-            elif t > 1.0:
-                t = 1.0
-                s = _clamp01((b - c) / a)
-    gx = p1x + d1x * s - (p2x + d2x * t)
-    gy = p1y + d1y * s - (p2y + d2y * t)
+    """Shortest distance (m) between segments p1-q1 and p2-q2 (either may be a point), from
+    the DEM's closest-point kernel."""
+    s, t = closest_points(p1x, p1y, q1x, q1y, p2x, p2y, q2x, q2y)
+    gx = p1x + (q1x - p1x) * s - (p2x + (q2x - p2x) * t)
+    gy = p1y + (q1y - p1y) * s - (p2y + (q2y - p2y) * t)
     return math.sqrt(gx * gx + gy * gy)
 
 
