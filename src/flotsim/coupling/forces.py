@@ -56,6 +56,10 @@ from numpy.typing import NDArray
 
 from flotsim.coupling.sampling import FlowArrays, sample_point
 from flotsim.dem import SHAPE_CYLINDER, SHAPE_DISC, BodyState
+from flotsim.dem.shapes import footprint_scalar as _footprint
+from flotsim.dem.shapes import height_scalar as _height
+from flotsim.dem.shapes import segment_area_scalar as _segment_area
+from flotsim.dem.shapes import volume_below_scalar as _volume_below
 
 __all__ = ["FluidForces", "body_height", "face_geometry", "face_ray", "fluid_forces",
            "force_kernel"]
@@ -94,26 +98,6 @@ class FluidForces:
 
 
 @njit(cache=True)
-def _segment_area(radius, depth):
-    """Area (m^2) of a circle of ``radius`` below a chord ``depth`` above its bottom."""
-    if depth <= 0.0:
-        return 0.0
-    if depth >= 2.0 * radius:
-        return math.pi * radius * radius
-    q = 1.0 - depth / radius
-    return radius * radius * (math.acos(q) - q * math.sqrt(max(1.0 - q * q, 0.0)))
-
-
-@njit(cache=True)
-def _height(code, d0, d1, d2):
-    if code == SHAPE_DISC:
-        return d1
-    if code == SHAPE_CYLINDER:
-        return 2.0 * d1
-    return d2
-
-
-@njit(cache=True)
 def _area_factor(code, d0, d1, heading, ex, ey, s):
     """Exact wetted projected area of a log over (projected width x wetted height), 1 else."""
     if code != SHAPE_CYLINDER or s <= 0.0:
@@ -126,16 +110,6 @@ def _area_factor(code, d0, d1, heading, ex, ey, s):
         return 1.0
     s = min(s, 2.0 * d1)
     return (d0 * sa * s + _segment_area(d1, s) * ca) / (b * s)
-
-
-@njit(cache=True)
-def _footprint(code, d0, d1, d2):
-    """Plan-view footprint (length along the heading, width across), m."""
-    if code == SHAPE_DISC:
-        return 2.0 * d0, 2.0 * d0
-    if code == SHAPE_CYLINDER:
-        return d0, 2.0 * d1
-    return d0, d1
 
 
 @njit(cache=True)
@@ -194,18 +168,6 @@ def face_ray(code, d0, d1, d2, strip, dbx, dby, nbx, nby, k, n_pts):
         t_in = 0.0
         t_out = 0.0
     return s, t_in, t_out
-
-
-@njit(cache=True)
-def _volume_below(code, d0, d1, d2, level):
-    """Volume (m^3) of a body below ``level`` (m) above its bottom."""
-    if level <= 0.0:
-        return 0.0
-    if code == SHAPE_DISC:
-        return math.pi * d0 * d0 * min(level, d1)
-    if code == SHAPE_CYLINDER:
-        return d0 * _segment_area(d1, level)
-    return d0 * d1 * min(level, d2)
 
 
 @njit(cache=True, inline="always")

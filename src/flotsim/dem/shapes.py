@@ -632,3 +632,11 @@ def capsule(
     radius = np.where((code == SHAPE_CYLINDER) & across, d[:, 1], radius)
     offset = np.where((code == SHAPE_BOX) & across, 0.5 * np.pi, 0.0)
     return half, radius, offset
+
+
+#: scalar (one-body) shape kernels, callable from other compiled code (the coupling's force
+#: kernels use them, so fluid forces and contacts see the same geometry)
+segment_area_scalar = _segment_area
+height_scalar = _height
+footprint_scalar = _footprint
+volume_below_scalar = _volume_below
