@@ -58,6 +58,7 @@ from flotsim.coupling.sampling import FlowArrays, sample_point
 from flotsim.dem import SHAPE_CYLINDER, SHAPE_DISC, BodyState
 from flotsim.dem.shapes import footprint_scalar as _footprint
 from flotsim.dem.shapes import height_scalar as _height
+from flotsim.dem.shapes import ray_through_box
 from flotsim.dem.shapes import segment_area_scalar as _segment_area
 from flotsim.dem.shapes import volume_below_scalar as _volume_below
 
@@ -150,20 +151,7 @@ def face_ray(code, d0, d1, d2, strip, dbx, dby, nbx, nby, k, n_pts):
     length, width = _footprint(code, d0, d1, d2)
     hl = 0.5 * length
     hw = 0.5 * width
-    ox = s * nbx
-    oy = s * nby
-    t_in = -np.inf
-    t_out = np.inf
-    if abs(dbx) > 1e-14:
-        ta = (-hl - ox) / dbx
-        tb = (hl - ox) / dbx
-        t_in = max(t_in, min(ta, tb))
-        t_out = min(t_out, max(ta, tb))
-    if abs(dby) > 1e-14:
-        ta = (-hw - oy) / dby
-        tb = (hw - oy) / dby
-        t_in = max(t_in, min(ta, tb))
-        t_out = min(t_out, max(ta, tb))
+    t_in, t_out = ray_through_box(hl, hw, s * nbx, s * nby, dbx, dby)
     if t_in > t_out:
         t_in = 0.0
         t_out = 0.0

@@ -24,19 +24,11 @@ import math
 import numpy as np
 from numba import njit
 
-from flotsim.dem import SHAPE_CYLINDER, SHAPE_DISC
+from flotsim.dem import SHAPE_DISC
+from flotsim.dem.shapes import footprint_scalar as _footprint
 from flotsim.swe.kernels import FLUID
 
 __all__ = ["clear_sources", "footprint_counts", "spread_counter_forces"]
-
-
-@njit(cache=True)
-def _footprint(code, d0, d1, d2):
-    if code == SHAPE_DISC:
-        return 2.0 * d0, 2.0 * d0
-    if code == SHAPE_CYLINDER:
-        return d0, 2.0 * d1
-    return d0, d1
 
 
 @njit(cache=True)

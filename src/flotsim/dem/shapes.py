@@ -120,6 +120,26 @@ def _segment_depth(fraction: float) -> float:
     return s
 
 
+@njit(cache=True)
+def ray_through_box(hl: float, hw: float, ox: float, oy: float, dbx: float,
+                    dby: float) -> tuple[float, float]:
+    """Entry and exit parameters of the line ``(ox, oy) + t (dbx, dby)`` through the
+    rectangle ``|x| <= hl, |y| <= hw`` (body frame, m); entry > exit when it misses."""
+    t_in = -np.inf
+    t_out = np.inf
+    if abs(dbx) > 1e-14:
+        ta = (-hl - ox) / dbx
+        tb = (hl - ox) / dbx
+        t_in = max(t_in, min(ta, tb))
+        t_out = min(t_out, max(ta, tb))
+    if abs(dby) > 1e-14:
+        ta = (-hw - oy) / dby
+        tb = (hw - oy) / dby
+        t_in = max(t_in, min(ta, tb))
+        t_out = min(t_out, max(ta, tb))
+    return t_in, t_out
+
+
 # ---------------------------------------------------------------------------------------------
 # scalar kernels (one body)
 # ---------------------------------------------------------------------------------------------
@@ -468,20 +488,7 @@ def _face_points_kernel(code, dims, x, y, heading, direction, back, front, strip
                 t_out = np.sqrt(max(r * r - s * s, 0.0))
                 t_in = -t_out
             else:
-                ox = s * nbx
-                oy = s * nby
-                t_in = -np.inf
-                t_out = np.inf
-                if abs(dbx) > 1e-14:
-                    ta = (-hl - ox) / dbx
-                    tb = (hl - ox) / dbx
-                    t_in = max(t_in, min(ta, tb))
-                    t_out = min(t_out, max(ta, tb))
-                if abs(dby) > 1e-14:
-                    ta = (-hw - oy) / dby
-                    tb = (hw - oy) / dby
-                    t_in = max(t_in, min(ta, tb))
-                    t_out = min(t_out, max(ta, tb))
+                t_in, t_out = ray_through_box(hl, hw, s * nbx, s * nby, dbx, dby)
                 if t_in > t_out:  # cannot happen for s strictly inside the projected width
                     t_in = 0.0
                     t_out = 0.0
