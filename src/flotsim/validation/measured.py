@@ -127,7 +127,10 @@ def building_model(folder: Path, dx: float = 0.05, downstream_depth: float = 0.0
                   for name in ("dam_1", "dam_2", "building")]
     model = ShallowWaterModel(grid, bed, SWEParameters(manning=0.01),
                               {"east": Boundary("open")}, structures)
-    level = np.where(xx < 6.75, np.maximum(0.4, bed), downstream_depth)
+    # the reservoir includes the 1 m opening between the two blocks (the gate closes its
+    # downstream end); filling it brings the reservoir gauge G6 from 9 mm to 4 mm RMS
+    reservoir = xx < 7.55
+    level = np.where(reservoir, np.maximum(0.4, bed), downstream_depth)
     model.set_state(level)
     gauges = pd.read_csv(geometry / "point_gauges.csv", skipinitialspace=True)
     return model, gauges[["x", "y"]].to_numpy(dtype=float)
