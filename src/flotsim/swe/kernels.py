@@ -618,7 +618,6 @@ def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter
         ring[:, j0 % 3, :] = edges[b, :, 1, :]
         south = np.zeros((6, nx2))
         north = np.zeros((6, nx2))
-        fx = np.zeros((6, nx2))
         a, c = _active_columns(j0, row_lo, row_hi, nx)
         if two_d:
             outflow += dx * _y_face_row(j0, (j0 - 1) % 3, j0 % 3, a, c, ring, z, kind, g,
@@ -639,25 +638,29 @@ def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter
                                             kind, g, tangential, viscosity, dy, north, wall_y,
                                             True)
             sj = j % 3
-            for i in range(a, c + 2 if c >= a else a):
-                f0, f1, f2, el, er, zf, fw, osign = _x_face(j, sj, i, ring, z, kind, g,
+            # faces are made west to east and the west face of a cell is the east face of
+            # the previous one, carried in w* (its level on the left side is not needed)
+            w0 = w1 = w2 = w4 = w5 = 0.0
+            if c >= a:
+                w0, w1, w2, _, w4, w5, fw, osign = _x_face(j, sj, a, ring, z, kind, g,
                                                             tangential, viscosity, dx)
-                fx[0, i] = f0
-                fx[1, i] = f1
-                fx[2, i] = f2
-                fx[3, i] = el
-                fx[4, i] = er
-                fx[5, i] = zf
-                if kind[j, i - 1] == SOLID or kind[j, i] == SOLID:
-                    wall_x[j, i] = fw
-                outflow += dy * osign * f0
+                if kind[j, a - 1] == SOLID or kind[j, a] == SOLID:
+                    wall_x[j, a] = fw
+                outflow += dy * osign * w0
             for i in range(a, c + 1):
+                e0, e1, e2, e3, e4, e5, fw, osign = _x_face(j, sj, i + 1, ring, z, kind, g,
+                                                            tangential, viscosity, dx)
+                if kind[j, i] == SOLID or kind[j, i + 1] == SOLID:
+                    wall_x[j, i + 1] = fw
+                outflow += dy * osign * e0
+                f0, f1, f2, f4, f5 = w0, w1, w2, w4, w5
+                w0, w1, w2, w4, w5 = e0, e1, e2, e4, e5
                 if kind[j, i] != FLUID:
                     continue
-                d_eta = (fx[0, i + 1] - fx[0, i]) / dx
-                d_qx = (fx[1, i + 1] - fx[1, i]) / dx
-                d_qy = (fx[2, i + 1] - fx[2, i]) / dx
-                s_x = -g * 0.5 * (fx[4, i] + fx[3, i + 1]) * (fx[5, i + 1] - fx[5, i]) / dx
+                d_eta = (e0 - f0) / dx
+                d_qx = (e1 - f1) / dx
+                d_qy = (e2 - f2) / dx
+                s_x = -g * 0.5 * (f4 + e3) * (e5 - f5) / dx
                 s_y = 0.0
                 if two_d:
                     d_eta += (north[0, i] - south[0, i]) / dy
