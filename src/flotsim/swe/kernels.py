@@ -214,8 +214,8 @@ def predict_row(j, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter, two_d, s
         External momentum source (m^2/s^2).
     manning : float
         Manning n (s/m^(1/3)).
-    out : (N_PRED, n_slots, nx+2) float64
-        Out: ``out[:, s, :]`` gets the predicted state of row ``j`` (rows ``P_*``): depth (m)
+    out : (n_slots, nx+2, N_PRED) float64
+        Out: ``out[s, :, :]`` gets the predicted state of row ``j`` (rows ``P_*``): depth (m)
         and velocities (m/s) at t + dt/2 (ghosts and dry cells: values at time n), and the
         half undivided differences of h, z, u, v in x and y.
     s : int
@@ -320,17 +320,17 @@ def predict_row(j, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter, two_d, s
                 hh_out = max(hh, 0.0)
                 uh_out = 0.0
                 vh_out = 0.0
-        out[P_H, s, i] = hh_out
-        out[P_U, s, i] = uh_out
-        out[P_V, s, i] = vh_out
-        out[P_SXH, s, i] = sxh
-        out[P_SXZ, s, i] = sxz
-        out[P_SXU, s, i] = sxu
-        out[P_SXV, s, i] = sxv
-        out[P_SYH, s, i] = syh
-        out[P_SYZ, s, i] = syz
-        out[P_SYU, s, i] = syu
-        out[P_SYV, s, i] = syv
+        out[s, i, P_H] = hh_out
+        out[s, i, P_U] = uh_out
+        out[s, i, P_V] = vh_out
+        out[s, i, P_SXH] = sxh
+        out[s, i, P_SXZ] = sxz
+        out[s, i, P_SXU] = sxu
+        out[s, i, P_SXV] = sxv
+        out[s, i, P_SYH] = syh
+        out[s, i, P_SYZ] = syz
+        out[s, i, P_SYU] = syu
+        out[s, i, P_SYV] = syv
 
 
 @njit(cache=True, inline="always")
@@ -349,7 +349,7 @@ def _outflow_bed(z_cell, z_inner):
 @njit(cache=True, inline="always")
 def _x_face(j, s, i, P, z, kind, g, tangential, viscosity, dx):
     """Flux through the x face west of cell ``i`` in row ``j`` (between ``i-1`` and ``i``);
-    ``P[:, s, :]`` holds the row's predicted state (:func:`predict_row`).
+    ``P[s]`` holds the row's predicted state (:func:`predict_row`).
 
     Returns ``(f0, f1, f2, eta_ls, eta_rs, z_f, wall_force_per_rho, outflow_sign)`` where
     ``wall_force_per_rho`` (m^3/s^2) is the signed x force on a wall (divided by the water
@@ -359,21 +359,21 @@ def _x_face(j, s, i, P, z, kind, g, tangential, viscosity, dx):
     a = i - 1
     ka = kind[j, a]
     kb = kind[j, i]
-    h_l = max(0.0, P[P_H, s, a] + P[P_SXH, s, a])
-    z_l = z[j, a] + P[P_SXZ, s, a]
-    u_l = P[P_U, s, a] + P[P_SXU, s, a]
-    v_l = P[P_V, s, a] + P[P_SXV, s, a]
-    h_r = max(0.0, P[P_H, s, i] - P[P_SXH, s, i])
-    z_r = z[j, i] - P[P_SXZ, s, i]
-    u_r = P[P_U, s, i] - P[P_SXU, s, i]
-    v_r = P[P_V, s, i] - P[P_SXV, s, i]
+    h_l = max(0.0, P[s, a, P_H] + P[s, a, P_SXH])
+    z_l = z[j, a] + P[s, a, P_SXZ]
+    u_l = P[s, a, P_U] + P[s, a, P_SXU]
+    v_l = P[s, a, P_V] + P[s, a, P_SXV]
+    h_r = max(0.0, P[s, i, P_H] - P[s, i, P_SXH])
+    z_r = z[j, i] - P[s, i, P_SXZ]
+    u_r = P[s, i, P_U] - P[s, i, P_SXU]
+    v_r = P[s, i, P_V] - P[s, i, P_SXV]
     if ka == FLUID and kb == FLUID:
         f0, f1, f2, el, er, zf = hll_face_flux(h_l, h_l + z_l, u_l, v_l, z_l,
                                                h_r, h_r + z_r, u_r, v_r, z_r, g, tangential)
         if viscosity > 0.0:
-            hf = 0.5 * (P[P_H, s, a] + P[P_H, s, i])
-            f1 -= viscosity * hf * (P[P_U, s, i] - P[P_U, s, a]) / dx
-            f2 -= viscosity * hf * (P[P_V, s, i] - P[P_V, s, a]) / dx
+            hf = 0.5 * (P[s, a, P_H] + P[s, i, P_H])
+            f1 -= viscosity * hf * (P[s, i, P_U] - P[s, a, P_U]) / dx
+            f2 -= viscosity * hf * (P[s, i, P_V] - P[s, a, P_V]) / dx
         return f0, f1, f2, el, er, zf, 0.0, 0.0
     if ka == FLUID:
         e_l = h_l + z_l
@@ -390,7 +390,7 @@ def _x_face(j, s, i, P, z, kind, g, tangential, viscosity, dx):
         f0, f1, f2, el, er, zf = hll_face_flux(h_l, e_l, u_l, v_l, z_l,
                                                h_r, h_r + z_r, u_r, v_r, z_r, g, tangential)
         if kb == INFLOW:
-            f0 = P[P_H, s, i] * P[P_U, s, i]
+            f0 = P[s, i, P_H] * P[s, i, P_U]
         return f0, f1, f2, el, er, zf, 0.0, 1.0
     if kb == FLUID:
         e_r = h_r + z_r
@@ -407,15 +407,15 @@ def _x_face(j, s, i, P, z, kind, g, tangential, viscosity, dx):
         f0, f1, f2, el, er, zf = hll_face_flux(h_l, h_l + z_l, u_l, v_l, z_l,
                                                h_r, e_r, u_r, v_r, z_r, g, tangential)
         if ka == INFLOW:
-            f0 = P[P_H, s, a] * P[P_U, s, a]
+            f0 = P[s, a, P_H] * P[s, a, P_U]
         return f0, f1, f2, el, er, zf, 0.0, -1.0
     return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
 
 
 @njit(cache=True, inline="always")
 def _y_face(j, ss, sn, i, P, z, kind, g, tangential, viscosity, dy):
-    """Flux through the y face south of cell ``(j, i)``; see :func:`_x_face`.  ``P[:, ss, :]``
-    and ``P[:, sn, :]`` hold the predicted states of rows ``j-1`` and ``j``.
+    """Flux through the y face south of cell ``(j, i)``; see :func:`_x_face`.  ``P[ss]``
+    and ``P[sn]`` hold the predicted states of rows ``j-1`` and ``j``.
 
     Returns ``(g0, g1, g2, eta_ss, eta_ns, z_f, wall_force_per_rho, outflow_sign)`` with
     ``g1`` the x-momentum and ``g2`` the y-momentum flux.
@@ -423,21 +423,21 @@ def _y_face(j, ss, sn, i, P, z, kind, g, tangential, viscosity, dy):
     a = j - 1
     ka = kind[a, i]
     kb = kind[j, i]
-    h_l = max(0.0, P[P_H, ss, i] + P[P_SYH, ss, i])
-    z_l = z[a, i] + P[P_SYZ, ss, i]
-    u_l = P[P_U, ss, i] + P[P_SYU, ss, i]
-    v_l = P[P_V, ss, i] + P[P_SYV, ss, i]
-    h_r = max(0.0, P[P_H, sn, i] - P[P_SYH, sn, i])
-    z_r = z[j, i] - P[P_SYZ, sn, i]
-    u_r = P[P_U, sn, i] - P[P_SYU, sn, i]
-    v_r = P[P_V, sn, i] - P[P_SYV, sn, i]
+    h_l = max(0.0, P[ss, i, P_H] + P[ss, i, P_SYH])
+    z_l = z[a, i] + P[ss, i, P_SYZ]
+    u_l = P[ss, i, P_U] + P[ss, i, P_SYU]
+    v_l = P[ss, i, P_V] + P[ss, i, P_SYV]
+    h_r = max(0.0, P[sn, i, P_H] - P[sn, i, P_SYH])
+    z_r = z[j, i] - P[sn, i, P_SYZ]
+    u_r = P[sn, i, P_U] - P[sn, i, P_SYU]
+    v_r = P[sn, i, P_V] - P[sn, i, P_SYV]
     if ka == FLUID and kb == FLUID:
         f0, f2, f1, el, er, zf = hll_face_flux(h_l, h_l + z_l, v_l, u_l, z_l,
                                                h_r, h_r + z_r, v_r, u_r, z_r, g, tangential)
         if viscosity > 0.0:
-            hf = 0.5 * (P[P_H, ss, i] + P[P_H, sn, i])
-            f1 -= viscosity * hf * (P[P_U, sn, i] - P[P_U, ss, i]) / dy
-            f2 -= viscosity * hf * (P[P_V, sn, i] - P[P_V, ss, i]) / dy
+            hf = 0.5 * (P[ss, i, P_H] + P[sn, i, P_H])
+            f1 -= viscosity * hf * (P[sn, i, P_U] - P[ss, i, P_U]) / dy
+            f2 -= viscosity * hf * (P[sn, i, P_V] - P[ss, i, P_V]) / dy
         return f0, f1, f2, el, er, zf, 0.0, 0.0
     if ka == FLUID:
         e_l = h_l + z_l
@@ -454,7 +454,7 @@ def _y_face(j, ss, sn, i, P, z, kind, g, tangential, viscosity, dy):
         f0, f2, f1, el, er, zf = hll_face_flux(h_l, e_l, v_l, u_l, z_l,
                                                h_r, h_r + z_r, v_r, u_r, z_r, g, tangential)
         if kb == INFLOW:
-            f0 = P[P_H, sn, i] * P[P_V, sn, i]
+            f0 = P[sn, i, P_H] * P[sn, i, P_V]
         return f0, f1, f2, el, er, zf, 0.0, 1.0
     if kb == FLUID:
         e_r = h_r + z_r
@@ -471,7 +471,7 @@ def _y_face(j, ss, sn, i, P, z, kind, g, tangential, viscosity, dy):
         f0, f2, f1, el, er, zf = hll_face_flux(h_l, h_l + z_l, v_l, u_l, z_l,
                                                h_r, e_r, v_r, u_r, z_r, g, tangential)
         if ka == INFLOW:
-            f0 = P[P_H, ss, i] * P[P_V, ss, i]
+            f0 = P[ss, i, P_H] * P[ss, i, P_V]
         return f0, f1, f2, el, er, zf, 0.0, -1.0
     return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
 
@@ -573,7 +573,7 @@ def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter
         at x / y faces touching solid cells (other entries untouched).
     n_blocks : int
         Number of row blocks.
-    edges : (n_blocks + 1, N_PRED, 2, nx+2) float64
+    edges : (n_blocks + 1, 2, nx+2, N_PRED) float64
         Work space for the predicted rows at block boundaries.
     row_lo, row_hi : (ny+2,) int64
         Work space: first and last column of each row holding water at time n.  Cells more
@@ -613,9 +613,9 @@ def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter
             block_stats[b, 4] = 0.0
             block_stats[b, 5] = -1.0
             continue
-        ring = np.empty((N_PRED, 3, nx2))
-        ring[:, (j0 - 1) % 3, :] = edges[b, :, 0, :]
-        ring[:, j0 % 3, :] = edges[b, :, 1, :]
+        ring = np.empty((3, nx2, N_PRED))  # the 11 values of a cell are contiguous
+        ring[(j0 - 1) % 3] = edges[b, 0]
+        ring[j0 % 3] = edges[b, 1]
         south = np.zeros((6, nx2))
         north = np.zeros((6, nx2))
         a, c = _active_columns(j0, row_lo, row_hi, nx)
@@ -629,7 +629,7 @@ def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter
                 an, cn = _active_columns(j + 1, row_lo, row_hi, nx)
             jn = j + 1
             if jn >= j1 - 1:
-                ring[:, jn % 3, :] = edges[b + 1, :, jn - (j1 - 1), :]
+                ring[jn % 3] = edges[b + 1, jn - (j1 - 1)]
             else:
                 predict_row(jn, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter, two_d,
                             source_x, source_y, manning, ring, jn % 3)

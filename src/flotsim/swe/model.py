@@ -125,7 +125,7 @@ class ShallowWaterModel:
         self._faces = structure_faces(self.labels)
         nb = kernels.default_blocks(grid.cells)
         self._ws = _Workspace(
-            edges=np.zeros((nb + 1, kernels.N_PRED, 2, shape[1])),
+            edges=np.zeros((nb + 1, 2, shape[1], kernels.N_PRED)),
             row_lo=np.zeros(shape[0], dtype=np.int64),
             row_hi=np.zeros(shape[0], dtype=np.int64),
             wall_x=np.zeros(shape), wall_y=np.zeros(shape),
