@@ -110,6 +110,18 @@ def axis_weights(p, origin, h, n):
 
 
 @njit(cache=True, inline="always")
+def bilinear_corner(c, ia, ib, ja, jb, wa, wb, va, vb):
+    """Corner ``c`` (0-3) of a bilinear stencil: interior row, column and weight."""
+    if c == 0:
+        return ja, ia, va * wa
+    if c == 1:
+        return ja, ib, va * wb
+    if c == 2:
+        return jb, ia, vb * wa
+    return jb, ib, vb * wb
+
+
+@njit(cache=True, inline="always")
 def sample_point(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, px, py):
     """Flow state at point ``(px, py)`` (m) by wet-only bilinear interpolation.
 
@@ -131,14 +143,7 @@ def sample_point(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, px,
     z_acc = 0.0
     z_w = 0.0
     for c in range(4):
-        if c == 0:
-            j, i, w = ja, ia, va * wa
-        elif c == 1:
-            j, i, w = ja, ib, va * wb
-        elif c == 2:
-            j, i, w = jb, ia, vb * wa
-        else:
-            j, i, w = jb, ib, vb * wb
+        j, i, w = bilinear_corner(c, ia, ib, ja, jb, wa, wb, va, vb)
         if w == 0.0:
             continue
         jj = j + 1

@@ -24,6 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
+from flotsim.coupling.sampling import axis_weights, bilinear_corner
 from flotsim.dem import SHAPE_DISC
 from flotsim.dem.shapes import footprint_scalar as _footprint
 from flotsim.swe.kernels import FLUID
@@ -54,18 +55,6 @@ def footprint_counts(shape, dims, active, h, cap):
         out[i, 0] = _points_per_axis(length, h, cap)
         out[i, 1] = _points_per_axis(width, h, cap)
     return out
-
-
-@njit(cache=True)
-def _axis(p, origin, h, n):
-    f = (p - origin) / h - 0.5
-    if n <= 1 or f <= 0.0:
-        return 0, 0, 1.0, 0.0
-    if f >= n - 1:
-        return n - 1, n - 1, 1.0, 0.0
-    ia = int(math.floor(f))
-    t = f - ia
-    return ia, ia + 1, 1.0 - t, t
 
 
 @njit(cache=True)
@@ -147,20 +136,13 @@ def spread_counter_forces(eta, z, kind, x0, y0, dx, dy, nx, ny, one_d, h_wet,
                                             ch, sh, x[i], y[i])
                     if not inside:
                         continue
-                    ia, ib, wa, wb = _axis(px, x0, dx, nx)
+                    ia, ib, wa, wb = axis_weights(px, x0, dx, nx)
                     if one_d:
                         ja, jb, va, vb = 0, 0, 1.0, 0.0
                     else:
-                        ja, jb, va, vb = _axis(py, y0, dy, ny)
+                        ja, jb, va, vb = axis_weights(py, y0, dy, ny)
                     for c in range(4):
-                        if c == 0:
-                            j, ii, w = ja, ia, va * wa
-                        elif c == 1:
-                            j, ii, w = ja, ib, va * wb
-                        elif c == 2:
-                            j, ii, w = jb, ia, vb * wa
-                        else:
-                            j, ii, w = jb, ib, vb * wb
+                        j, ii, w = bilinear_corner(c, ia, ib, ja, jb, wa, wb, va, vb)
                         if w == 0.0:
                             continue
                         jj = j + 1
