@@ -4,9 +4,12 @@ Every body is a capsule in plan view (segment of half-length ``a`` swept by radi
 :mod:`flotsim.dem.shapes`).  Contacts are found with a cell list of the occupied cells only
 (:func:`flotsim.dem.kernels.build_cell_list`; cells no smaller than the largest centre
 distance of two touching capsules plus a skin, so the 3 x 3 neighbouring cells hold every
-partner; rebuilt when a body has moved by half the skin, see
-:func:`flotsim.dem.kernels.run_substeps`): O(N) memory and O(N) time per sub-step however
-large or sparse the domain, no cap on the number of bodies.
+partner) and a pair list built from it of the pairs within reach plus the skin
+(:func:`flotsim.dem.kernels.build_pair_list`), which the sub-steps scan; both are rebuilt
+when a body has moved by half the skin (see :func:`flotsim.dem.kernels.run_substeps`): O(N)
+memory and O(N) time per sub-step however large or sparse the domain, no cap on the number of
+bodies.  The sub-steps run on the bodies renumbered in cell order (neighbours close in
+memory), with the sums in the same order as without renumbering.
 
 **Force law** (per contact, normal n from the body towards its partner, overlap delta > 0):
 
@@ -33,7 +36,8 @@ lying along a wall rests on both ends).
 -> -1 - (2k + e); structure edge g -> -9 - g.  A body-body pair is evaluated once (Newton's
 third law) and kept in the slots of one of its two bodies, its *owner* (xi as seen by the
 owner); walls and edges are kept by the body.  The slots are rebuilt every sub-step from the
-contacts that still overlap; running out raises an error in :func:`flotsim.dem.advance`.
+contacts that still overlap (between two rebuilds of the pair list the body-body part lives in
+the pair list); running out raises an error in :func:`flotsim.dem.advance`.
 """
 
 from __future__ import annotations
@@ -47,6 +51,7 @@ from flotsim.dem.kernels import (  # noqa: F401  (re-exported)
     N_WALL_TARGETS,
     WALL_PARTNER_BASE,
     build_cell_list,
+    build_pair_list,
     closest_points,
     contact_forces,
     spring_dashpot,

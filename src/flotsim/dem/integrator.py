@@ -43,6 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from flotsim.dem.contacts import contact_stiffness, stable_substep
 from flotsim.dem.kernels import (  # noqa: F401  (integrate_substep re-exported)
+    N_BODY_ROWS,
     N_WALL_TARGETS,
     STATUS_HISTORY_FULL,
     STATUS_OK,
@@ -214,6 +215,12 @@ def _scratch(state: BodyState) -> tuple[tuple, tuple]:
             np.zeros(n),  # axis_y
             np.zeros(n),  # x_ref
             np.zeros(n),  # y_ref
+            np.zeros((N_BODY_ROWS, n)),  # bodies in cell order: float fields
+            np.zeros(n, dtype=np.bool_),  # ... active
+            np.zeros((n, 2)),  # ... fluid force
+            np.zeros(n, dtype=np.int64),  # ... exit side
+            np.zeros(n, dtype=np.int64),  # body at each position
+            np.zeros(n, dtype=np.int64),  # position of each body
         )
     h2 = state.scratch["h2"]
     if h2[1] is state.hist_partner:  # the history and its spare swap every sub-step

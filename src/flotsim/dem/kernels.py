@@ -32,16 +32,17 @@ STATUS_NONFINITE = 3
 # neighbour search
 # ---------------------------------------------------------------------------------------------
 @njit(cache=True, error_model="numpy")
-def build_cell_list(x, y, active, cell_size, n_strips_max=64):
+def build_cell_list(x, y, active, cell_size, visit, n_strips_max=64):
     """Sort the active bodies into square cells, storing only the occupied cells.
 
     Cells (ix, iy) = floor((x - x_min) / h), floor((y - y_min) / h) are numbered along the
     longer side of the bodies' bounding box first (the *major* axis a, the other one b) and the
     bodies are sorted by cell key a B + b (a counting sort when the bounding box holds at most
-    8 N cells, else a stable merge sort), so each occupied cell is a run of consecutive
-    bodies and the cells of one major line are consecutive runs.  Memory is O(N) and a rebuild
-    O(N) (dense) or O(N log N) (sparse), however large the domain: no grid of empty cells, no
-    cap on the number of bodies or on the size of the domain.
+    8 N cells, else a stable merge sort; ties in the order of ``visit``), so each occupied cell
+    is a run of consecutive bodies and the cells of one major line are consecutive runs.
+    Memory is O(N) and a rebuild O(N) (dense) or O(N log N) (sparse), however large the
+    domain: no grid of empty cells, no cap on the number of bodies or on the size of the
+    domain.
 
     Parameters
     ----------
@@ -51,6 +52,8 @@ def build_cell_list(x, y, active, cell_size, n_strips_max=64):
         Inactive bodies are left out.
     cell_size : float
         Cell size h (m), >= the largest centre distance of two touching capsules.
+    visit : ndarray of int64, shape (n,) or (0,)
+        Order in which the bodies of one cell are listed (body indices); empty: by index.
     n_strips_max : int
         Most strips of consecutive major lines (about equal body counts) for the parallel
         phases of :func:`contact_forces`.
@@ -93,7 +96,9 @@ def build_cell_list(x, y, active, cell_size, n_strips_max=64):
     keys = np.empty(n_act, dtype=np.int64)
     idx = np.empty(n_act, dtype=np.int64)
     k = 0
-    for i in range(n):
+    by_index = visit.shape[0] == 0
+    for q in range(n):
+        i = q if by_index else visit[q]
         if active[i]:
             ix = int((x[i] - xmin) / h)
             iy = int((y[i] - ymin) / h)
@@ -348,10 +353,175 @@ def _touch(touch_count, touch_target, touch_force, i, target, fn, fx, fy):
     return True
 
 
+# ---------------------------------------------------------------------------------------------
+# pair list: the candidate pairs of the cell list that can touch before the next rebuild
+# ---------------------------------------------------------------------------------------------
+@njit(cache=True, inline="always", error_model="numpy")
+def _within_reach(x, y, radius, half_length, i, j, margin):
+    """True if the centres of bodies i and j lie closer than a_i + r_i + a_j + r_j + margin."""
+    dx = x[j] - x[i]
+    dy = y[j] - y[i]
+    reach = half_length[i] + radius[i] + half_length[j] + radius[j] + margin
+    return dx * dx + dy * dy < reach * reach
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _scan_pairs(x, y, radius, half_length, order, ka, same_hi, up_lo, up_hi, margin, out, w):
+    """Partners of the body at ``order[ka]`` within reach + ``margin``, in the order of the
+    forward half neighbourhood (the rest of its cell and the next cell of the line, then the
+    three cells of the next line); written to ``out[w:]`` when ``out`` is not empty.
+
+    Returns the number of partners.
+    """
+    i = order[ka]
+    m = 0
+    for part in range(2):
+        lo = ka + 1 if part == 0 else up_lo
+        hi = same_hi if part == 0 else up_hi
+        for kk in range(lo, hi):
+            j = order[kk]
+            if _within_reach(x, y, radius, half_length, i, j, margin):
+                if out.shape[0] > 0:
+                    out[w + m] = j
+                m += 1
+    return m
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
-def contact_forces(
+def build_pair_list(x, y, radius, half_length, order, run_start, run_same_hi, run_up_lo,
+                    run_up_hi, margin):  # fmt: skip
+    """Every pair of the cell list whose centres lie within reach + ``margin``, each once.
+
+    A Verlet list on top of :func:`build_cell_list`: a pair of the forward half
+    neighbourhood (see :func:`contact_forces`) is kept when its centre distance is below
+    a_i + r_i + a_j + r_j + margin.  While no body moves by more than margin / 2, every pair
+    that touches is in the list, and the pairs appear in the order in which the cell list
+    enumerates them (so the contacts, their order and the sums of forces are those of a scan
+    of the cells every sub-step).  Two parallel passes (count, fill) over the cells.
+
+    Parameters
+    ----------
+    x, y : ndarray, shape (n,)
+        Body centres (m).
+    radius, half_length : ndarray, shape (n,)
+        Capsule radius and half segment length (m).
+    order, run_start, run_same_hi, run_up_lo, run_up_hi :
+        Cell list of :func:`build_cell_list`.
+    margin : float
+        Distance (m) by which a pair may close before the next rebuild.
+
+    Returns
+    -------
+    pair_start : ndarray of int64, shape (n_active + 1,)
+        Pairs owned by the body at ``order[ka]`` are ``pair_start[ka]:pair_start[ka + 1]``.
+    pair_j : ndarray of int64, shape (n_pairs,)
+        Partner (body index) of each pair.
+    """
+    n_act = order.shape[0]
+    n_runs = run_start.shape[0] - 1
+    none = np.zeros(0, dtype=np.int64)
+    pair_start = np.zeros(n_act + 1, dtype=np.int64)
+    for r in prange(n_runs):
+        for ka in range(run_start[r], run_start[r + 1]):
+            pair_start[ka + 1] = _scan_pairs(
+                x, y, radius, half_length, order, ka, run_same_hi[r], run_up_lo[r],
+                run_up_hi[r], margin, none, 0,
+            )  # fmt: skip
+    for ka in range(n_act):
+        pair_start[ka + 1] += pair_start[ka]
+    pair_j = np.empty(pair_start[n_act], dtype=np.int64)
+    for r in prange(n_runs):
+        for ka in range(run_start[r], run_start[r + 1]):
+            _scan_pairs(
+                x, y, radius, half_length, order, ka, run_same_hi[r], run_up_lo[r],
+                run_up_hi[r], margin, pair_j, pair_start[ka],
+            )  # fmt: skip
+    return pair_start, pair_j
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _find_slot(count, partner, i, pid):
+    """Slot of partner ``pid`` in the contact history of body i, or -1."""
+    for k in range(count[i]):
+        if partner[i, k] == pid:
+            return k
+    return -1
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def load_pair_history(order, pair_start, pair_j, count, partner, disp):
+    """Tangential displacements of the listed pairs from the per-body contact history.
+
+    A pair is kept by one of its bodies (:mod:`flotsim.dem.contacts`); its owner in the pair
+    list may be the other one (the displacement then changes sign).
+
+    Parameters
+    ----------
+    order, pair_start, pair_j :
+        Pair list of :func:`build_pair_list`.
+    count, partner, disp : ndarray (n,), (n, S), (n, S, 2)
+        Contact history (read).
+
+    Returns
+    -------
+    pair_disp : ndarray, shape (n_pairs, 2)
+        Accumulated tangential displacement as seen by the owner (m); zero for new pairs.
+    pair_on : ndarray of bool, shape (n_pairs,)
+        True for the pairs in contact in the history.
+    """
+    n_pairs = pair_j.shape[0]
+    pair_disp = np.zeros((n_pairs, 2))
+    pair_on = np.zeros(n_pairs, dtype=np.bool_)
+    for ka in prange(order.shape[0]):
+        i = order[ka]
+        for p in range(pair_start[ka], pair_start[ka + 1]):
+            j = pair_j[p]
+            k = _find_slot(count, partner, i, j)
+            if k >= 0:
+                pair_disp[p, 0] = disp[i, k, 0]
+                pair_disp[p, 1] = disp[i, k, 1]
+                pair_on[p] = True
+            else:
+                k = _find_slot(count, partner, j, i)
+                if k >= 0:
+                    pair_disp[p, 0] = -disp[j, k, 0]
+                    pair_disp[p, 1] = -disp[j, k, 1]
+                    pair_on[p] = True
+    return pair_disp, pair_on
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def store_pair_history(order, pair_start, pair_j, pair_disp, pair_on, count, partner, disp):
+    """Append the pairs in contact to their owners' contact history (after the wall and
+    structure contacts the sub-step wrote), as a scan of the cells would have stored them.
+
+    Parameters
+    ----------
+    order, pair_start, pair_j, pair_disp, pair_on :
+        Pair list (:func:`build_pair_list`) and its contact state (:func:`pair_contacts`).
+    count, partner, disp : ndarray (n,), (n, S), (n, S, 2)
+        Contact history, updated in place (slots beyond S are dropped: that sub-step has
+        already reported the overflow).
+    """
+    n_slots = partner.shape[1]
+    for ka in prange(order.shape[0]):
+        i = order[ka]
+        nh = count[i]
+        for p in range(pair_start[ka], pair_start[ka + 1]):
+            if pair_on[p] and nh < n_slots:
+                partner[i, nh] = pair_j[p]
+                disp[i, nh, 0] = pair_disp[p, 0]
+                disp[i, nh, 1] = pair_disp[p, 1]
+                nh += 1
+        count[i] = nh
+
+
+# ---------------------------------------------------------------------------------------------
+# contact forces
+# ---------------------------------------------------------------------------------------------
+@njit(cache=True, parallel=True, error_model="numpy")
+def body_contacts(
     x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset, active,
-    order, run_start, run_same_hi, run_up_lo, run_up_hi, strip_start,
     wall_pos, wall_closed,
     edge_a, edge_b, edge_normal, edge_structure, edge_prev,
     eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
@@ -360,60 +530,16 @@ def contact_forces(
     force, torque, touch_count, touch_target, touch_force, max_overlap, overflow,
     axis_x, axis_y,
 ):  # fmt: skip
-    """Contact forces and torques on every body; rebuilds the contact history.
+    """Reset the contact outputs of every body and add its wall and structure contacts.
 
-    A first parallel loop over the bodies resets the outputs and adds the wall and structure
-    contacts.  Body-body pairs are then evaluated once each (Newton's third law) over the
-    forward half of the 3 x 3 cell neighbourhood -- the rest of the own cell and the cells at
-    (minor, major) offsets (+1, 0), (-1, +1), (0, +1), (+1, +1) -- by the body that comes
-    first (its *owner*, which also keeps the pair's history), in two parallel phases over
-    strips of cells that never write to the same body (no races; the result does not depend
-    on the number of threads).
-
-    Parameters
-    ----------
-    x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset, active : ndarray (n,)
-        Body state and constants (SI; ``inv_mass`` = 1 / mass, 1/kg).
-    order, run_start, run_same_hi, run_up_lo, run_up_hi, strip_start :
-        Cell list of :func:`build_cell_list` with cells no smaller than the largest centre
-        distance of two touching capsules, built at positions from which no body has moved by
-        more than half the difference (inactive bodies listed in it are skipped).
-    wall_pos : ndarray, shape (4,)
-        x_min, x_max, y_min, y_max (m).
-    wall_closed : ndarray of bool, shape (4,)
-        Solid sides.
-    edge_a, edge_b, edge_normal : ndarray, shape (E, 2)
-        Structure edges and unit outward normals.
-    edge_structure, edge_prev : ndarray of int64, shape (E,)
-        Owning structure and previous edge of each edge.
-    eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges :
-        Edge grid (:class:`flotsim.dem.obstacles.EdgeGrid`).
-    k_n, k_t, zeta, mu, dt : float
-        Stiffnesses (N/m), damping ratio, contact friction, sub-step (s).
-    old_count, old_partner, old_disp : ndarray (n,), (n, S), (n, S, 2)
-        Contact history of the previous sub-step (read).
-    new_count, new_partner, new_disp : same shapes
-        Contact history of this sub-step (written).
-    force : ndarray, shape (n, 2)
-        Output: total contact force on each body (N).
-    torque : ndarray, shape (n,)
-        Output: contact torque (N m, counter-clockwise).
-    touch_count, touch_target, touch_force : ndarray (n,), (n, T), (n, T, 3)
-        Output: walls (ids 0-3) and structures (4 + s) touched by each body with the summed
-        normal force and the force (x, y) exerted ON the target (N).
-    max_overlap : ndarray, shape (n,)
-        Output: largest overlap / smaller radius of the contacts each body keeps (its walls and
-        edges and the pairs it owns; the maximum over the bodies is that of all contacts).
-    overflow : ndarray of int64, shape (n,)
-        Output: 1 where the history slots (2 the target slots) ran out.
-    axis_x, axis_y : ndarray, shape (n,)
-        Scratch: half axis vector of each capsule (m), filled here.
+    One parallel pass over the bodies: half axis vectors (no trigonometry in the pair loop),
+    outputs reset, walls (one contact per segment end) and structure edges.  Arguments as
+    in :func:`contact_forces`; the history of the wall and structure contacts goes to the
+    first ``new_count`` slots.
     """
     n = x.shape[0]
     n_slots = new_partner.shape[1]
     n_edges = edge_a.shape[0]
-    # one pass over the bodies: half axis vectors (no trigonometry in the pair loop), outputs
-    # reset, walls and structure edges
     for i in prange(n):
         if half_length[i] > 0.0:
             ang = heading[i] + axis_offset[i]
@@ -574,136 +700,250 @@ def contact_forces(
         torque[i] += tq
         new_count[i] = nh
         max_overlap[i] = mov
-    # ------------------------------------------------------------------ body-body, each pair once
-    # Strips of whole major lines of cells (see :func:`build_cell_list`).  A strip writes to
-    # the bodies of its own cells and of the next major line only, so two strips of the same
-    # parity never write to the same body: two parallel phases without races.  The strips do
-    # not depend on the number of threads, so neither does the summation order.
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def pair_contacts(
+    x, y, u, v, omega, inv_mass, radius, half_length, active, axis_x, axis_y,
+    order, run_start, strip_start, pair_start, pair_j, pair_disp, pair_on,
+    k_n, k_t, zeta, mu, dt, n_slots, wall_count, force, torque, max_overlap, overflow,
+):  # fmt: skip
+    """Body-body contact forces of the listed pairs, each pair once (Newton's third law).
+
+    The owner of a pair (the body that comes first in the cell list) evaluates it and keeps
+    its history.  Strips of whole major lines of cells (see :func:`build_cell_list`) are done
+    in two parallel phases: a strip writes to the bodies of its own cells and of the next
+    major line only, so two strips of the same parity never write to the same body (no
+    races).  The strips do not depend on the number of threads, so neither does the
+    summation order.
+
+    Parameters
+    ----------
+    x, y, u, v, omega, inv_mass, radius, half_length, active : ndarray, shape (n,)
+        Body state and constants (SI; ``inv_mass`` = 1 / mass, 1/kg).
+    axis_x, axis_y : ndarray, shape (n,)
+        Half axis vector of each capsule (m).
+    order, run_start, strip_start :
+        Cell list of :func:`build_cell_list`.
+    pair_start, pair_j :
+        Pair list of :func:`build_pair_list`.
+    pair_disp, pair_on : ndarray (n_pairs, 2), (n_pairs,)
+        Tangential displacement (m, as seen by the owner) and contact flag of each pair,
+        updated in place (from the previous sub-step to this one).
+    k_n, k_t, zeta, mu, dt : float
+        Stiffnesses (N/m), damping ratio, contact friction, sub-step (s).
+    n_slots : int
+        Contact-history slots per body.
+    wall_count : ndarray of int64, shape (n,)
+        Wall and structure contacts each body keeps this sub-step.
+    force, torque, max_overlap, overflow : ndarray, shape (n, 2), (n,), (n,), (n,)
+        Added to (N, N m), raised (overlap / smaller radius) and set to 1 where a body's
+        contacts exceed its history slots.
+    """
     n_strips = strip_start.shape[0] - 1
     for parity in range(2):
         for ks in prange((n_strips - parity + 1) // 2):
             strip = parity + 2 * ks
-            for r in range(strip_start[strip], strip_start[strip + 1]):
-                b_end = run_start[r + 1]
-                # the rest of the own cell and the next cell of the line are contiguous
-                same_hi = run_same_hi[r]
-                up_lo = run_up_lo[r]
-                up_hi = run_up_hi[r]
-                for ka in range(run_start[r], b_end):
-                    i = order[ka]
-                    if not active[i]:
+            for ka in range(run_start[strip_start[strip]], run_start[strip_start[strip + 1]]):
+                p_lo = pair_start[ka]
+                p_hi = pair_start[ka + 1]
+                if p_lo == p_hi:
+                    continue
+                i = order[ka]
+                if not active[i]:
+                    for p in range(p_lo, p_hi):
+                        pair_on[p] = False
+                    continue
+                xi_ = x[i]
+                yi_ = y[i]
+                ri = radius[i]
+                ai = half_length[i]
+                inv_mi = inv_mass[i]
+                ex = axis_x[i]
+                ey = axis_y[i]
+                p0x = xi_ - ex
+                p0y = yi_ - ey
+                p1x = xi_ + ex
+                p1y = yi_ + ey
+                ext_i = ai + ri
+                ui = u[i]
+                vi = v[i]
+                wi = omega[i]
+                fx = 0.0
+                fy = 0.0
+                tq = 0.0
+                nh = wall_count[i]
+                mov = max_overlap[i]
+                for p in range(p_lo, p_hi):
+                    j = pair_j[p]
+                    if not active[j]:
+                        pair_on[p] = False
                         continue
-                    xi_ = x[i]
-                    yi_ = y[i]
-                    ri = radius[i]
-                    ai = half_length[i]
-                    inv_mi = inv_mass[i]
-                    ex = axis_x[i]
-                    ey = axis_y[i]
-                    p0x = xi_ - ex
-                    p0y = yi_ - ey
-                    p1x = xi_ + ex
-                    p1y = yi_ + ey
-                    ext_i = ai + ri
-                    ui = u[i]
-                    vi = v[i]
-                    wi = omega[i]
-                    fx = 0.0
-                    fy = 0.0
-                    tq = 0.0
-                    nh = new_count[i]
-                    mov = max_overlap[i]
-                    for part in range(2):
-                        lo = ka + 1 if part == 0 else up_lo
-                        hi = same_hi if part == 0 else up_hi
-                        for kk in range(lo, hi):
-                            j = order[kk]
-                            if not active[j]:
-                                continue
-                            xj_ = x[j]
-                            yj_ = y[j]
-                            dxc = xj_ - xi_
-                            dyc = yj_ - yi_
-                            rj = radius[j]
-                            aj = half_length[j]
-                            reach = ext_i + aj + rj
-                            if dxc * dxc + dyc * dyc >= reach * reach:
-                                continue
-                            if ai == 0.0 and aj == 0.0:  # two discs: the centres
-                                pix = xi_
-                                piy = yi_
-                                dx = dxc
-                                dy = dyc
-                            else:
-                                exj = axis_x[j]
-                                eyj = axis_y[j]
-                                q0x = xj_ - exj
-                                q0y = yj_ - eyj
-                                q1x = xj_ + exj
-                                q1y = yj_ + eyj
-                                s, t = closest_points(p0x, p0y, p1x, p1y, q0x, q0y, q1x, q1y)
-                                pix = p0x + s * (p1x - p0x)
-                                piy = p0y + s * (p1y - p0y)
-                                dx = (q0x + t * (q1x - q0x)) - pix
-                                dy = (q0y + t * (q1y - q0y)) - piy
-                            rr = ri + rj
-                            d2 = dx * dx + dy * dy
-                            if d2 >= rr * rr:
-                                continue
-                            dist = math.sqrt(d2)
-                            if dist > 1e-12 * rr:
-                                inv_d = 1.0 / dist
-                                nnx = dx * inv_d
-                                nny = dy * inv_d
-                            else:  # segments cross: push along the centre line
-                                dc = math.sqrt(dxc * dxc + dyc * dyc)
-                                if dc > 0.0:
-                                    nnx = dxc / dc
-                                    nny = dyc / dc
-                                else:
-                                    nnx = 1.0
-                                    nny = 0.0
-                            overlap = rr - dist
-                            ccx = pix + nnx * (ri - 0.5 * overlap)
-                            ccy = piy + nny * (ri - 0.5 * overlap)
-                            rix = ccx - xi_
-                            riy = ccy - yi_
-                            rjx = ccx - xj_
-                            rjy = ccy - yj_
-                            wj = omega[j]
-                            vrx = (u[j] - wj * rjy) - (ui - wi * riy)
-                            vry = (v[j] + wj * rjx) - (vi + wi * rix)
-                            # history: kept by the owner; the pair may have changed owner
-                            hx, hy, fresh = _history(old_count, old_partner, old_disp, i, j, nh)
-                            if fresh:
-                                hx, hy, fresh = _history(old_count, old_partner, old_disp, j, i, 0)
-                                hx = -hx
-                                hy = -hy
-                            cfx, cfy, fn, hx, hy = spring_dashpot(
-                                overlap, nnx, nny, vrx, vry, hx, hy, inv_mi + inv_mass[j],
-                                k_n, k_t, zeta, mu, dt, fresh,
-                            )  # fmt: skip
-                            if nh < n_slots:
-                                new_partner[i, nh] = j
-                                new_disp[i, nh, 0] = hx
-                                new_disp[i, nh, 1] = hy
-                                nh += 1
-                            else:
-                                overflow[i] = 1
-                            fx += cfx
-                            fy += cfy
-                            tq += rix * cfy - riy * cfx
-                            force[j, 0] -= cfx
-                            force[j, 1] -= cfy
-                            torque[j] -= rjx * cfy - rjy * cfx
-                            rmin = min(ri, rj)
-                            if overlap > mov * rmin:  # (kept by the owner only)
-                                mov = overlap / rmin
-                    force[i, 0] += fx
-                    force[i, 1] += fy
-                    torque[i] += tq
-                    new_count[i] = nh
-                    max_overlap[i] = mov
+                    xj_ = x[j]
+                    yj_ = y[j]
+                    dxc = xj_ - xi_
+                    dyc = yj_ - yi_
+                    rj = radius[j]
+                    aj = half_length[j]
+                    reach = ext_i + aj + rj
+                    if dxc * dxc + dyc * dyc >= reach * reach:
+                        pair_on[p] = False
+                        continue
+                    if ai == 0.0 and aj == 0.0:  # two discs: the centres
+                        pix = xi_
+                        piy = yi_
+                        dx = dxc
+                        dy = dyc
+                    else:
+                        exj = axis_x[j]
+                        eyj = axis_y[j]
+                        q0x = xj_ - exj
+                        q0y = yj_ - eyj
+                        q1x = xj_ + exj
+                        q1y = yj_ + eyj
+                        s, t = closest_points(p0x, p0y, p1x, p1y, q0x, q0y, q1x, q1y)
+                        pix = p0x + s * (p1x - p0x)
+                        piy = p0y + s * (p1y - p0y)
+                        dx = (q0x + t * (q1x - q0x)) - pix
+                        dy = (q0y + t * (q1y - q0y)) - piy
+                    rr = ri + rj
+                    d2 = dx * dx + dy * dy
+                    if d2 >= rr * rr:
+                        pair_on[p] = False
+                        continue
+                    dist = math.sqrt(d2)
+                    if dist > 1e-12 * rr:
+                        inv_d = 1.0 / dist
+                        nnx = dx * inv_d
+                        nny = dy * inv_d
+                    else:  # segments cross: push along the centre line
+                        dc = math.sqrt(dxc * dxc + dyc * dyc)
+                        if dc > 0.0:
+                            nnx = dxc / dc
+                            nny = dyc / dc
+                        else:
+                            nnx = 1.0
+                            nny = 0.0
+                    overlap = rr - dist
+                    ccx = pix + nnx * (ri - 0.5 * overlap)
+                    ccy = piy + nny * (ri - 0.5 * overlap)
+                    rix = ccx - xi_
+                    riy = ccy - yi_
+                    rjx = ccx - xj_
+                    rjy = ccy - yj_
+                    wj = omega[j]
+                    vrx = (u[j] - wj * rjy) - (ui - wi * riy)
+                    vry = (v[j] + wj * rjx) - (vi + wi * rix)
+                    cfx, cfy, fn, hx, hy = spring_dashpot(
+                        overlap, nnx, nny, vrx, vry, pair_disp[p, 0], pair_disp[p, 1],
+                        inv_mi + inv_mass[j], k_n, k_t, zeta, mu, dt, not pair_on[p],
+                    )  # fmt: skip
+                    pair_disp[p, 0] = hx
+                    pair_disp[p, 1] = hy
+                    pair_on[p] = True
+                    if nh < n_slots:
+                        nh += 1
+                    else:
+                        overflow[i] = 1
+                    fx += cfx
+                    fy += cfy
+                    tq += rix * cfy - riy * cfx
+                    force[j, 0] -= cfx
+                    force[j, 1] -= cfy
+                    torque[j] -= rjx * cfy - rjy * cfx
+                    rmin = min(ri, rj)
+                    if overlap > mov * rmin:  # (kept by the owner only)
+                        mov = overlap / rmin
+                force[i, 0] += fx
+                force[i, 1] += fy
+                torque[i] += tq
+                max_overlap[i] = mov
+
+
+@njit(cache=True, error_model="numpy")
+def contact_forces(
+    x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset, active,
+    order, run_start, strip_start, pair_start, pair_j, pair_disp, pair_on,
+    wall_pos, wall_closed,
+    edge_a, edge_b, edge_normal, edge_structure, edge_prev,
+    eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
+    k_n, k_t, zeta, mu, dt,
+    old_count, old_partner, old_disp, new_count, new_partner, new_disp,
+    force, torque, touch_count, touch_target, touch_force, max_overlap, overflow,
+    axis_x, axis_y,
+):  # fmt: skip
+    """Contact forces and torques on every body; rebuilds the contact history.
+
+    A first parallel loop over the bodies (:func:`body_contacts`) resets the outputs and adds
+    the wall and structure contacts.  Body-body pairs are then evaluated once each (Newton's
+    third law, :func:`pair_contacts`) from the pair list of :func:`build_pair_list`: the pairs
+    of the forward half of the 3 x 3 cell neighbourhood -- the rest of the own cell and the
+    cells at (minor, major) offsets (+1, 0), (-1, +1), (0, +1), (+1, +1) -- that are within
+    reach, by the body that comes first (its *owner*, which also keeps the pair's history),
+    in two parallel phases over strips of cells that never write to the same body (no races;
+    the result does not depend on the number of threads).
+
+    Parameters
+    ----------
+    x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset, active : ndarray (n,)
+        Body state and constants (SI; ``inv_mass`` = 1 / mass, 1/kg).
+    order, run_start, strip_start :
+        Cell list of :func:`build_cell_list`.
+    pair_start, pair_j :
+        Pair list of :func:`build_pair_list` built with a margin of twice the largest
+        displacement of a body since (inactive bodies listed in it are skipped).
+    pair_disp, pair_on : ndarray (n_pairs, 2), (n_pairs,)
+        Tangential displacement and contact flag of each listed pair, from the previous
+        sub-step to this one (in place; stored into the per-body history by
+        :func:`store_pair_history`).
+    wall_pos : ndarray, shape (4,)
+        x_min, x_max, y_min, y_max (m).
+    wall_closed : ndarray of bool, shape (4,)
+        Solid sides.
+    edge_a, edge_b, edge_normal : ndarray, shape (E, 2)
+        Structure edges and unit outward normals.
+    edge_structure, edge_prev : ndarray of int64, shape (E,)
+        Owning structure and previous edge of each edge.
+    eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges :
+        Edge grid (:class:`flotsim.dem.obstacles.EdgeGrid`).
+    k_n, k_t, zeta, mu, dt : float
+        Stiffnesses (N/m), damping ratio, contact friction, sub-step (s).
+    old_count, old_partner, old_disp : ndarray (n,), (n, S), (n, S, 2)
+        Contact history of the previous sub-step (read).
+    new_count, new_partner, new_disp : same shapes
+        Contact history of this sub-step (written: the wall and structure contacts; the
+        pairs are kept in ``pair_disp``, ``pair_on``).
+    force : ndarray, shape (n, 2)
+        Output: total contact force on each body (N).
+    torque : ndarray, shape (n,)
+        Output: contact torque (N m, counter-clockwise).
+    touch_count, touch_target, touch_force : ndarray (n,), (n, T), (n, T, 3)
+        Output: walls (ids 0-3) and structures (4 + s) touched by each body with the summed
+        normal force and the force (x, y) exerted ON the target (N).
+    max_overlap : ndarray, shape (n,)
+        Output: largest overlap / smaller radius of the contacts each body keeps (its walls and
+        edges and the pairs it owns; the maximum over the bodies is that of all contacts).
+    overflow : ndarray of int64, shape (n,)
+        Output: 1 where the history slots (2 the target slots) ran out.
+    axis_x, axis_y : ndarray, shape (n,)
+        Scratch: half axis vector of each capsule (m), filled here.
+    """
+    body_contacts(
+        x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset, active,
+        wall_pos, wall_closed,
+        edge_a, edge_b, edge_normal, edge_structure, edge_prev,
+        eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
+        k_n, k_t, zeta, mu, dt,
+        old_count, old_partner, old_disp, new_count, new_partner, new_disp,
+        force, torque, touch_count, touch_target, touch_force, max_overlap, overflow,
+        axis_x, axis_y,
+    )  # fmt: skip
+    pair_contacts(
+        x, y, u, v, omega, inv_mass, radius, half_length, active, axis_x, axis_y,
+        order, run_start, strip_start, pair_start, pair_j, pair_disp, pair_on,
+        k_n, k_t, zeta, mu, dt, new_partner.shape[1], new_count,
+        force, torque, max_overlap, overflow,
+    )  # fmt: skip
 
 
 # ---------------------------------------------------------------------------------------------
@@ -861,18 +1101,23 @@ def integrate_substep(
 
 
 @njit(cache=True, error_model="numpy")
-def _first_bad(active, x, y, heading, u, v, omega, overflow):
-    """(status, body) of the first body in error (serial; only called after an error)."""
-    for i in range(x.shape[0]):
+def _first_bad(active, x, y, heading, u, v, omega, overflow, inv):
+    """(status, body) of the first body in error (serial; only called after an error).
+
+    The arrays are in the sub-step order; ``inv`` (body index -> position) visits them by
+    body index, and the body index is returned.
+    """
+    for b in range(x.shape[0]):
+        i = inv[b]
         if overflow[i] == 1:
-            return STATUS_HISTORY_FULL, i
+            return STATUS_HISTORY_FULL, b
         if overflow[i] == 2:
-            return STATUS_TARGETS_FULL, i
+            return STATUS_TARGETS_FULL, b
         if active[i] and not (
             math.isfinite(x[i]) and math.isfinite(y[i]) and math.isfinite(heading[i])
             and math.isfinite(u[i]) and math.isfinite(v[i]) and math.isfinite(omega[i])
         ):  # fmt: skip
-            return STATUS_NONFINITE, i
+            return STATUS_NONFINITE, b
     return STATUS_OK, -1
 
 
@@ -880,21 +1125,24 @@ def _first_bad(active, x, y, heading, u, v, omega, overflow):
 def _bookkeeping(
     touch_count, touch_target, touch_force,
     ev_count, ev_target, ev_start, ev_last, ev_peak, ev_impulse,
-    t0, dt, target_sum, target_peak, ev_buf, ev_n,
+    t0, dt, target_sum, target_peak, ev_buf, ev_n, inv,
 ):  # fmt: skip
     """Serial pass after a sub-step: impact events and target force sums.
 
     Events of targets no longer touched are closed into ``ev_buf`` (rows: body, target,
     t_start, t_end, peak normal force, impulse; enlarged when full).  Returns (status, event
-    buffer, events stored, offending body or -1).
+    buffer, events stored, offending body or -1).  The ``touch_*`` arrays are in the sub-step
+    order, the ``ev_*`` arrays by body index; ``inv`` (body index -> position) visits the
+    bodies by index, so the sums and the events do not depend on the order of the sub-steps.
     """
     n = touch_count.shape[0]
     t1 = t0 + dt
     n_targets = target_sum.shape[0]
     sub = np.zeros((n_targets, 3))
-    for i in range(n):
+    for b in range(n):
+        i = inv[b]
         nt = touch_count[i]
-        ne = ev_count[i]
+        ne = ev_count[b]
         if nt == 0 and ne == 0:
             continue
         for q in range(nt):
@@ -904,7 +1152,7 @@ def _bookkeeping(
             sub[tg, 2] += touch_force[i, q, 2]
         w = 0
         for k in range(ne):
-            tg = ev_target[i, k]
+            tg = ev_target[b, k]
             found = -1
             for q in range(nt):
                 if touch_target[i, q] == tg:
@@ -914,39 +1162,39 @@ def _bookkeeping(
                     grown = np.empty((2 * ev_buf.shape[0] + 16, 6))
                     grown[:ev_n] = ev_buf[:ev_n]
                     ev_buf = grown
-                ev_buf[ev_n, 0] = i
+                ev_buf[ev_n, 0] = b
                 ev_buf[ev_n, 1] = tg
-                ev_buf[ev_n, 2] = ev_start[i, k]
-                ev_buf[ev_n, 3] = ev_last[i, k]
-                ev_buf[ev_n, 4] = ev_peak[i, k]
-                ev_buf[ev_n, 5] = ev_impulse[i, k]
+                ev_buf[ev_n, 2] = ev_start[b, k]
+                ev_buf[ev_n, 3] = ev_last[b, k]
+                ev_buf[ev_n, 4] = ev_peak[b, k]
+                ev_buf[ev_n, 5] = ev_impulse[b, k]
                 ev_n += 1
             else:
                 fn = touch_force[i, found, 0]
-                ev_target[i, w] = tg
-                ev_start[i, w] = ev_start[i, k]
-                ev_last[i, w] = t1
-                ev_peak[i, w] = max(ev_peak[i, k], fn)
-                ev_impulse[i, w] = ev_impulse[i, k] + fn * dt
+                ev_target[b, w] = tg
+                ev_start[b, w] = ev_start[b, k]
+                ev_last[b, w] = t1
+                ev_peak[b, w] = max(ev_peak[b, k], fn)
+                ev_impulse[b, w] = ev_impulse[b, k] + fn * dt
                 w += 1
         n_kept = w
         for q in range(nt):
             tg = touch_target[i, q]
             known = False
             for k in range(n_kept):
-                if ev_target[i, k] == tg:
+                if ev_target[b, k] == tg:
                     known = True
             if not known:
                 if w >= ev_target.shape[1]:
-                    return STATUS_TARGETS_FULL, ev_buf, ev_n, i
+                    return STATUS_TARGETS_FULL, ev_buf, ev_n, b
                 fn = touch_force[i, q, 0]
-                ev_target[i, w] = tg
-                ev_start[i, w] = t0
-                ev_last[i, w] = t1
-                ev_peak[i, w] = fn
-                ev_impulse[i, w] = fn * dt
+                ev_target[b, w] = tg
+                ev_start[b, w] = t0
+                ev_last[b, w] = t1
+                ev_peak[b, w] = fn
+                ev_impulse[b, w] = fn * dt
                 w += 1
-        ev_count[i] = w
+        ev_count[b] = w
     for tg in range(n_targets):
         target_sum[tg, 0] += sub[tg, 0] * dt
         target_sum[tg, 1] += sub[tg, 1] * dt
@@ -955,48 +1203,189 @@ def _bookkeeping(
     return STATUS_OK, ev_buf, ev_n, -1
 
 
+# ---------------------------------------------------------------------------------------------
+# bodies in cell order
+# ---------------------------------------------------------------------------------------------
+#: rows of the per-body work array of :func:`run_substeps` (bodies in cell order)
+ROW_X, ROW_Y, ROW_HEADING, ROW_U, ROW_V, ROW_OMEGA = 0, 1, 2, 3, 4, 5
+ROW_MASS, ROW_INERTIA, ROW_RADIUS, ROW_HALF_LENGTH, ROW_AXIS_OFFSET = 6, 7, 8, 9, 10
+ROW_INV_MASS, ROW_FLUID_TORQUE, ROW_BED_LOAD, ROW_EXIT_TIME = 11, 12, 13, 14
+N_BODY_ROWS = 15
+
+
 @njit(cache=True, error_model="numpy")
-def run_substeps(
-    n_sub, dt, t_start,
-    x, y, heading, u, v, omega, mass, inertia, radius, half_length, axis_offset, active,
-    fluid_force, fluid_torque, bed_load, one_dimensional,
+def cell_order(order, active, perm, inv):
+    """Positions of the bodies in the sub-steps: the active ones in the order of the cell
+    list, then the inactive ones by index.
+
+    Parameters
+    ----------
+    order : ndarray of int64, shape (n_active,)
+        Active bodies sorted by cell (:func:`build_cell_list`).
+    active : ndarray of bool, shape (n,)
+    perm, inv : ndarray of int64, shape (n,)
+        Output: body at each position, and position of each body.
+    """
+    n_act = order.shape[0]
+    perm[:n_act] = order
+    k = n_act
+    for i in range(active.shape[0]):
+        if not active[i]:
+            perm[k] = i
+            k += 1
+    for q in range(perm.shape[0]):
+        inv[perm[q]] = q
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def gather_bodies(
+    perm, x, y, heading, u, v, omega, mass, inertia, radius, half_length, axis_offset, active,
+    fluid_force, fluid_torque, bed_load, exit_time, exit_side,
+    body, body_active, body_fluid_force, body_exit_side,
+):  # fmt: skip
+    """Copy the bodies into the work arrays at their positions ``perm`` (body at position).
+
+    ``body`` (:data:`N_BODY_ROWS`, n) holds the float fields (rows ``ROW_*``, SI units; the
+    inverse mass 1/kg included), ``body_active``, ``body_fluid_force`` (n, 2) and
+    ``body_exit_side`` the others.
+    """
+    for q in prange(perm.shape[0]):
+        i = perm[q]
+        body[ROW_X, q] = x[i]
+        body[ROW_Y, q] = y[i]
+        body[ROW_HEADING, q] = heading[i]
+        body[ROW_U, q] = u[i]
+        body[ROW_V, q] = v[i]
+        body[ROW_OMEGA, q] = omega[i]
+        body[ROW_MASS, q] = mass[i]
+        body[ROW_INERTIA, q] = inertia[i]
+        body[ROW_RADIUS, q] = radius[i]
+        body[ROW_HALF_LENGTH, q] = half_length[i]
+        body[ROW_AXIS_OFFSET, q] = axis_offset[i]
+        body[ROW_INV_MASS, q] = 1.0 / mass[i]
+        body[ROW_FLUID_TORQUE, q] = fluid_torque[i]
+        body[ROW_BED_LOAD, q] = bed_load[i]
+        body[ROW_EXIT_TIME, q] = exit_time[i]
+        body_active[q] = active[i]
+        body_fluid_force[q, 0] = fluid_force[i, 0]
+        body_fluid_force[q, 1] = fluid_force[i, 1]
+        body_exit_side[q] = exit_side[i]
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def scatter_bodies(
+    perm, body, body_active, body_exit_side, x, y, heading, u, v, omega, active, exit_time,
+    exit_side,
+):  # fmt: skip
+    """Copy the fields the sub-steps change back from the work arrays to the bodies."""
+    for q in prange(perm.shape[0]):
+        i = perm[q]
+        x[i] = body[ROW_X, q]
+        y[i] = body[ROW_Y, q]
+        heading[i] = body[ROW_HEADING, q]
+        u[i] = body[ROW_U, q]
+        v[i] = body[ROW_V, q]
+        omega[i] = body[ROW_OMEGA, q]
+        exit_time[i] = body[ROW_EXIT_TIME, q]
+        active[i] = body_active[q]
+        exit_side[i] = body_exit_side[q]
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def move_history(src, dst, new_id, count, partner, disp, out_count, out_partner, out_disp):
+    """Copy the used history slots of body ``src[q]`` to ``dst[q]`` for every q, renaming body
+    partners j to ``new_id[j]`` (wall and edge ids < 0 are kept).
+
+    Parameters
+    ----------
+    src, dst, new_id : ndarray of int64, shape (n,)
+        Rows read and written, and the new index of every body.
+    count, partner, disp : ndarray (n,), (n, S), (n, S, 2)
+        History read.
+    out_count, out_partner, out_disp : same shapes
+        History written (other arrays).
+    """
+    for q in prange(src.shape[0]):
+        i = src[q]
+        o = dst[q]
+        c = count[i]
+        out_count[o] = c
+        for k in range(c):
+            pid = partner[i, k]
+            out_partner[o, k] = new_id[pid] if pid >= 0 else pid
+            out_disp[o, k, 0] = disp[i, k, 0]
+            out_disp[o, k, 1] = disp[i, k, 1]
+
+
+@njit(cache=True, error_model="numpy")
+def _pair_list(x, y, radius, half_length, cells, skin, h_count, h_partner, h_disp):
+    """Pair list (margin ``skin``) of a cell list and the pairs' history from the slots.
+
+    Returns (pair_start, pair_j, pair_disp, pair_on), see :func:`build_pair_list` and
+    :func:`load_pair_history`.
+    """
+    order, run_start, same_hi, up_lo, up_hi, _ = cells
+    # the margin covers the approach of two bodies that each moved by half the skin (the
+    # factor guards the comparison against round-off)
+    pair_start, pair_j = build_pair_list(
+        x, y, radius, half_length, order, run_start, same_hi, up_lo, up_hi, skin * (1.0 + 1e-6)
+    )
+    pair_disp, pair_on = load_pair_history(order, pair_start, pair_j, h_count, h_partner, h_disp)
+    return pair_start, pair_j, pair_disp, pair_on
+
+
+@njit(cache=True, error_model="numpy")
+def _substep_loop(
+    n_sub, dt, t_start, body, active, fluid_force, exit_side, inv, cells, one_dimensional,
     wall_pos, wall_closed, wall_open,
     edge_a, edge_b, edge_normal, edge_structure, edge_prev,
     eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
-    k_n, k_t, zeta, mu, mu_s, mu_k, cell_size,
+    k_n, k_t, zeta, mu, mu_s, mu_k, cell_size, skin,
     h_count, h_partner, h_disp, h2_count, h2_partner, h2_disp,
     ev_count, ev_target, ev_start, ev_last, ev_peak, ev_impulse,
-    exit_time, exit_side, target_sum, target_peak, ev_buf,
+    target_sum, target_peak, ev_buf,
     force, torque, touch_count, touch_target, touch_force, max_ov, overflow,
     axis_x, axis_y, x_ref, y_ref,
 ):  # fmt: skip
-    """Run ``n_sub`` sub-steps; returns (status, sub-steps done, offending body, history
-    arrays now current, event buffer, events stored, largest overlap ratio).
+    """The sub-steps of :func:`run_substeps` on the bodies in cell order (``body`` rows,
+    ``active``, ``fluid_force``, ``exit_side`` and the history ``h_*`` at the positions of
+    ``inv``; ``cells`` the cell list of these positions; ``h2_*`` the spare history).
 
-    ``force`` ... ``y_ref`` are scratch arrays (shapes as in :func:`contact_forces`; ``x_ref``,
-    ``y_ref`` (n,)), kept by the caller from one call to the next so that a call allocates
-    nothing of size N but the inverse masses.
-
-    The cell list is built with cells of ``cell_size`` (the largest centre distance of two
-    touching capsules) plus a skin of 5 % and kept while no body has moved by more than half
-    the skin since it was built: then every pair within reach still lies in neighbouring
-    cells, so the contacts found are exactly those of a rebuild every sub-step.
+    Returns (status, sub-steps done, offending body index, event buffer, events stored,
+    largest overlap ratio, current history (count, partner, disp), spare history).
     """
-    inv_mass = 1.0 / mass
+    x = body[ROW_X]
+    y = body[ROW_Y]
+    heading = body[ROW_HEADING]
+    u = body[ROW_U]
+    v = body[ROW_V]
+    omega = body[ROW_OMEGA]
+    mass = body[ROW_MASS]
+    inertia = body[ROW_INERTIA]
+    radius = body[ROW_RADIUS]
+    half_length = body[ROW_HALF_LENGTH]
+    axis_offset = body[ROW_AXIS_OFFSET]
+    inv_mass = body[ROW_INV_MASS]
+    fluid_torque = body[ROW_FLUID_TORQUE]
+    bed_load = body[ROW_BED_LOAD]
+    exit_time = body[ROW_EXIT_TIME]
     x_ref[:] = x
     y_ref[:] = y
     ev_n = 0
     mov_all = 0.0
-    skin = 0.05 * cell_size
     rebuild_d2 = (0.5 * skin) ** 2
-    order, run_start, same_hi, up_lo, up_hi, strips = build_cell_list(
-        x, y, active, cell_size + skin
+    pair_start, pair_j, pair_disp, pair_on = _pair_list(
+        x, y, radius, half_length, cells, skin, h_count, h_partner, h_disp
     )
+    status = STATUS_OK
+    bad = -1
+    done = n_sub
     for k in range(n_sub):
+        order, run_start, _, _, _, strips = cells
         t0 = t_start + k * dt
         contact_forces(
             x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset, active,
-            order, run_start, same_hi, up_lo, up_hi, strips,
+            order, run_start, strips, pair_start, pair_j, pair_disp, pair_on,
             wall_pos, wall_closed,
             edge_a, edge_b, edge_normal, edge_structure, edge_prev,
             eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
@@ -1016,19 +1405,99 @@ def run_substeps(
         h_disp, h2_disp = h2_disp, h_disp
         mov_all = max(mov_all, mov)
         if n_hist + n_targ + n_bad > 0:
-            status, bad = _first_bad(active, x, y, heading, u, v, omega, overflow)
-            return status, k, bad, h_count, h_partner, h_disp, ev_buf, ev_n, mov_all
+            status, bad = _first_bad(active, x, y, heading, u, v, omega, overflow, inv)
+            done = k
+            break
         status, ev_buf, ev_n, bad = _bookkeeping(
             touch_count, touch_target, touch_force,
             ev_count, ev_target, ev_start, ev_last, ev_peak, ev_impulse,
-            t0, dt, target_sum, target_peak, ev_buf, ev_n,
+            t0, dt, target_sum, target_peak, ev_buf, ev_n, inv,
         )  # fmt: skip
         if status != STATUS_OK:
-            return status, k, bad, h_count, h_partner, h_disp, ev_buf, ev_n, mov_all
+            done = k
+            break
         if d2 > rebuild_d2 and k + 1 < n_sub:
-            order, run_start, same_hi, up_lo, up_hi, strips = build_cell_list(
-                x, y, active, cell_size + skin
+            store_pair_history(order, pair_start, pair_j, pair_disp, pair_on, h_count, h_partner,
+                               h_disp)  # fmt: skip
+            cells = build_cell_list(x, y, active, cell_size + skin, inv)
+            pair_start, pair_j, pair_disp, pair_on = _pair_list(
+                x, y, radius, half_length, cells, skin, h_count, h_partner, h_disp
             )
             x_ref[:] = x
             y_ref[:] = y
-    return STATUS_OK, n_sub, -1, h_count, h_partner, h_disp, ev_buf, ev_n, mov_all
+    store_pair_history(cells[0], pair_start, pair_j, pair_disp, pair_on, h_count, h_partner,
+                       h_disp)  # fmt: skip
+    return (
+        status, done, bad, ev_buf, ev_n, mov_all,
+        h_count, h_partner, h_disp, h2_count, h2_partner, h2_disp,
+    )  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def run_substeps(
+    n_sub, dt, t_start,
+    x, y, heading, u, v, omega, mass, inertia, radius, half_length, axis_offset, active,
+    fluid_force, fluid_torque, bed_load, one_dimensional,
+    wall_pos, wall_closed, wall_open,
+    edge_a, edge_b, edge_normal, edge_structure, edge_prev,
+    eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
+    k_n, k_t, zeta, mu, mu_s, mu_k, cell_size,
+    h_count, h_partner, h_disp, h2_count, h2_partner, h2_disp,
+    ev_count, ev_target, ev_start, ev_last, ev_peak, ev_impulse,
+    exit_time, exit_side, target_sum, target_peak, ev_buf,
+    force, torque, touch_count, touch_target, touch_force, max_ov, overflow,
+    axis_x, axis_y, x_ref, y_ref,
+    body, body_active, body_fluid_force, body_exit_side, perm, inv,
+):  # fmt: skip
+    """Run ``n_sub`` sub-steps; returns (status, sub-steps done, offending body, history
+    arrays now current, event buffer, events stored, largest overlap ratio).
+
+    ``force`` ... ``inv`` are scratch arrays (shapes as in :func:`contact_forces`; ``x_ref``,
+    ``y_ref``, ``body_active``, ``body_exit_side``, ``perm``, ``inv`` (n,); ``body``
+    (:data:`N_BODY_ROWS`, n); ``body_fluid_force`` (n, 2)), kept by the caller from one call
+    to the next so that a call allocates nothing of size N but the cell and pair lists.
+
+    The cell list is built with cells of ``cell_size`` (the largest centre distance of two
+    touching capsules) plus a skin of 5 %, and the pair list from it with the skin as margin;
+    both are kept while no body has moved by more than half the skin since they were built:
+    then every pair within reach is still listed, so the contacts found are exactly those of
+    a rebuild every sub-step.  Between rebuilds the body-body contacts keep their history in
+    the pair list; it is written back to the per-body slots before a rebuild and at the end.
+
+    The sub-steps run on copies of the bodies renumbered in the order of the first cell list
+    (:func:`cell_order`), so that bodies close in space are close in memory; every sum runs in
+    the order of the body indices or of the cell list as without renumbering, so the results
+    do not depend on it.  The state and the history are copied back at the end.
+    """
+    skin = 0.05 * cell_size
+    cells = build_cell_list(x, y, active, cell_size + skin, np.zeros(0, dtype=np.int64))
+    cell_order(cells[0], active, perm, inv)
+    gather_bodies(
+        perm, x, y, heading, u, v, omega, mass, inertia, radius, half_length, axis_offset, active,
+        fluid_force, fluid_torque, bed_load, exit_time, exit_side,
+        body, body_active, body_fluid_force, body_exit_side,
+    )  # fmt: skip
+    # the history at the positions (into the spare arrays)
+    identity = np.arange(perm.shape[0])
+    move_history(perm, identity, inv, h_count, h_partner, h_disp, h2_count, h2_partner, h2_disp)
+    cells = (identity[: cells[0].shape[0]], cells[1], cells[2], cells[3], cells[4], cells[5])
+    result = _substep_loop(
+        n_sub, dt, t_start, body, body_active, body_fluid_force, body_exit_side, inv, cells,
+        one_dimensional, wall_pos, wall_closed, wall_open,
+        edge_a, edge_b, edge_normal, edge_structure, edge_prev,
+        eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
+        k_n, k_t, zeta, mu, mu_s, mu_k, cell_size, skin,
+        h2_count, h2_partner, h2_disp, h_count, h_partner, h_disp,
+        ev_count, ev_target, ev_start, ev_last, ev_peak, ev_impulse,
+        target_sum, target_peak, ev_buf,
+        force, torque, touch_count, touch_target, touch_force, max_ov, overflow,
+        axis_x, axis_y, x_ref, y_ref,
+    )  # fmt: skip
+    status, done, bad, ev_buf, ev_n, mov_all, hc, hp, hd, sc, sp, sd = result
+    scatter_bodies(
+        perm, body, body_active, body_exit_side, x, y, heading, u, v, omega, active, exit_time,
+        exit_side,
+    )  # fmt: skip
+    # the history back at the body indices (into the arrays the sub-steps left spare)
+    move_history(identity, perm, perm, hc, hp, hd, sc, sp, sd)
+    return status, done, bad, sc, sp, sd, ev_buf, ev_n, mov_all
