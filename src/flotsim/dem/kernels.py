@@ -519,6 +519,182 @@ def store_pair_history(order, pair_start, pair_j, pair_disp, pair_on, count, par
 # ---------------------------------------------------------------------------------------------
 # contact forces
 # ---------------------------------------------------------------------------------------------
+@njit(cache=True, inline="always", error_model="numpy")
+def _body_walls(
+    i, x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset, active,
+    wall_pos, wall_closed,
+    edge_a, edge_b, edge_normal, edge_structure, edge_prev,
+    eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
+    k_n, k_t, zeta, mu, dt,
+    old_count, old_partner, old_disp, new_count, new_partner, new_disp,
+    force, torque, touch_count, touch_target, touch_force, max_overlap, overflow,
+    axis_x, axis_y,
+):  # fmt: skip
+    """Body i's part of :func:`body_contacts`: half axis vector, outputs reset, walls and
+    structure edges (arguments as in :func:`contact_forces`)."""
+    n_slots = new_partner.shape[1]
+    n_edges = edge_a.shape[0]
+    if half_length[i] > 0.0:
+        ang = heading[i] + axis_offset[i]
+        axis_x[i] = half_length[i] * math.cos(ang)
+        axis_y[i] = half_length[i] * math.sin(ang)
+    else:
+        axis_x[i] = 0.0
+        axis_y[i] = 0.0
+    force[i, 0] = 0.0
+    force[i, 1] = 0.0
+    torque[i] = 0.0
+    touch_count[i] = 0
+    new_count[i] = 0
+    max_overlap[i] = 0.0
+    overflow[i] = 0
+    if not active[i]:
+        return
+    xi_ = x[i]
+    yi_ = y[i]
+    ri = radius[i]
+    ai = half_length[i]
+    inv_mi = inv_mass[i]
+    ex = axis_x[i]
+    ey = axis_y[i]
+    p0x = xi_ - ex
+    p0y = yi_ - ey
+    p1x = xi_ + ex
+    p1y = yi_ + ey
+    ui = u[i]
+    vi = v[i]
+    wi = omega[i]
+    fx = 0.0
+    fy = 0.0
+    tq = 0.0
+    nh = new_count[i]
+    mov = max_overlap[i]
+    # ---------------------------------------------------------------- walls
+    n_ends = 2 if ai > 0.0 else 1
+    for k in range(4):
+        if not wall_closed[k]:
+            continue
+        for e in range(n_ends):
+            px = p0x if e == 0 else p1x
+            py = p0y if e == 0 else p1y
+            if k == 0:
+                dist = px - wall_pos[0]
+                nnx, nny = -1.0, 0.0
+            elif k == 1:
+                dist = wall_pos[1] - px
+                nnx, nny = 1.0, 0.0
+            elif k == 2:
+                dist = py - wall_pos[2]
+                nnx, nny = 0.0, -1.0
+            else:
+                dist = wall_pos[3] - py
+                nnx, nny = 0.0, 1.0
+            overlap = ri - dist
+            if overlap <= 0.0:
+                continue
+            ccx = px + nnx * (ri - 0.5 * overlap)
+            ccy = py + nny * (ri - 0.5 * overlap)
+            rix = ccx - xi_
+            riy = ccy - yi_
+            vrx = -(ui - wi * riy)
+            vry = -(vi + wi * rix)
+            pid = WALL_PARTNER_BASE - (2 * k + e)
+            hx, hy, fresh = _history(old_count, old_partner, old_disp, i, pid, nh)
+            cfx, cfy, fn, hx, hy = spring_dashpot(
+                overlap, nnx, nny, vrx, vry, hx, hy, inv_mi, k_n, k_t, zeta, mu, dt, fresh
+            )
+            if nh < n_slots:
+                new_partner[i, nh] = pid
+                new_disp[i, nh, 0] = hx
+                new_disp[i, nh, 1] = hy
+                nh += 1
+            else:
+                overflow[i] = 1
+            fx += cfx
+            fy += cfy
+            tq += rix * cfy - riy * cfx
+            if overlap > mov * ri:
+                mov = overlap / ri
+            if not _touch(touch_count, touch_target, touch_force, i, k, fn, -cfx, -cfy):
+                overflow[i] = 2
+    # ---------------------------------------------------------------- structure edges
+    if n_edges > 0:
+        gx = int(math.floor((xi_ - eg_x0) / eg_h))
+        gy = int(math.floor((yi_ - eg_y0) / eg_h))
+        if 0 <= gx < eg_nx and 0 <= gy < eg_ny:
+            gc = gx + eg_nx * gy
+            for kk in range(eg_start[gc], eg_start[gc + 1]):
+                g = eg_edges[kk]
+                ax_ = edge_a[g, 0]
+                ay_ = edge_a[g, 1]
+                bx_ = edge_b[g, 0]
+                by_ = edge_b[g, 1]
+                s, t = closest_points(p0x, p0y, p1x, p1y, ax_, ay_, bx_, by_)
+                if t >= 1.0:  # the end vertex belongs to the next edge
+                    continue
+                pix = p0x + s * (p1x - p0x)
+                piy = p0y + s * (p1y - p0y)
+                onx = edge_normal[g, 0]
+                ony = edge_normal[g, 1]
+                # signed distance of the body point from the edge line (> 0 outside)
+                side = (pix - ax_) * onx + (piy - ay_) * ony
+                if side <= 0.0:  # behind the line: the far side of the structure
+                    continue
+                if t <= 0.0:  # start vertex: only past the end of the previous edge
+                    g0 = edge_prev[g]
+                    if (pix - ax_) * (edge_b[g0, 0] - edge_a[g0, 0]) + (piy - ay_) * (
+                        edge_b[g0, 1] - edge_a[g0, 1]
+                    ) < 0.0:
+                        continue
+                qx = ax_ + t * (bx_ - ax_)
+                qy = ay_ + t * (by_ - ay_)
+                dx = qx - pix
+                dy = qy - piy
+                dist = math.sqrt(dx * dx + dy * dy)
+                overlap = ri - dist
+                if overlap <= 0.0:
+                    continue
+                if dist > 1e-12 * ri:
+                    nnx = dx / dist
+                    nny = dy / dist
+                else:
+                    nnx = -onx
+                    nny = -ony
+                ccx = pix + nnx * (ri - 0.5 * overlap)
+                ccy = piy + nny * (ri - 0.5 * overlap)
+                rix = ccx - xi_
+                riy = ccy - yi_
+                vrx = -(ui - wi * riy)
+                vry = -(vi + wi * rix)
+                pid = EDGE_PARTNER_BASE - g
+                hx, hy, fresh = _history(old_count, old_partner, old_disp, i, pid, nh)
+                cfx, cfy, fn, hx, hy = spring_dashpot(
+                    overlap, nnx, nny, vrx, vry, hx, hy, inv_mi, k_n, k_t, zeta, mu, dt, fresh
+                )
+                if nh < n_slots:
+                    new_partner[i, nh] = pid
+                    new_disp[i, nh, 0] = hx
+                    new_disp[i, nh, 1] = hy
+                    nh += 1
+                else:
+                    overflow[i] = 1
+                fx += cfx
+                fy += cfy
+                tq += rix * cfy - riy * cfx
+                if overlap > mov * ri:
+                    mov = overlap / ri
+                target = N_WALL_TARGETS + edge_structure[g]
+                if not _touch(
+                    touch_count, touch_target, touch_force, i, target, fn, -cfx, -cfy
+                ):
+                    overflow[i] = 2
+    force[i, 0] += fx
+    force[i, 1] += fy
+    torque[i] += tq
+    new_count[i] = nh
+    max_overlap[i] = mov
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
 def body_contacts(
     x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset, active,
@@ -537,169 +713,17 @@ def body_contacts(
     in :func:`contact_forces`; the history of the wall and structure contacts goes to the
     first ``new_count`` slots.
     """
-    n = x.shape[0]
-    n_slots = new_partner.shape[1]
-    n_edges = edge_a.shape[0]
-    for i in prange(n):
-        if half_length[i] > 0.0:
-            ang = heading[i] + axis_offset[i]
-            axis_x[i] = half_length[i] * math.cos(ang)
-            axis_y[i] = half_length[i] * math.sin(ang)
-        else:
-            axis_x[i] = 0.0
-            axis_y[i] = 0.0
-        force[i, 0] = 0.0
-        force[i, 1] = 0.0
-        torque[i] = 0.0
-        touch_count[i] = 0
-        new_count[i] = 0
-        max_overlap[i] = 0.0
-        overflow[i] = 0
-        if not active[i]:
-            continue
-        xi_ = x[i]
-        yi_ = y[i]
-        ri = radius[i]
-        ai = half_length[i]
-        inv_mi = inv_mass[i]
-        ex = axis_x[i]
-        ey = axis_y[i]
-        p0x = xi_ - ex
-        p0y = yi_ - ey
-        p1x = xi_ + ex
-        p1y = yi_ + ey
-        ui = u[i]
-        vi = v[i]
-        wi = omega[i]
-        fx = 0.0
-        fy = 0.0
-        tq = 0.0
-        nh = new_count[i]
-        mov = max_overlap[i]
-        # ---------------------------------------------------------------- walls
-        n_ends = 2 if ai > 0.0 else 1
-        for k in range(4):
-            if not wall_closed[k]:
-                continue
-            for e in range(n_ends):
-                px = p0x if e == 0 else p1x
-                py = p0y if e == 0 else p1y
-                if k == 0:
-                    dist = px - wall_pos[0]
-                    nnx, nny = -1.0, 0.0
-                elif k == 1:
-                    dist = wall_pos[1] - px
-                    nnx, nny = 1.0, 0.0
-                elif k == 2:
-                    dist = py - wall_pos[2]
-                    nnx, nny = 0.0, -1.0
-                else:
-                    dist = wall_pos[3] - py
-                    nnx, nny = 0.0, 1.0
-                overlap = ri - dist
-                if overlap <= 0.0:
-                    continue
-                ccx = px + nnx * (ri - 0.5 * overlap)
-                ccy = py + nny * (ri - 0.5 * overlap)
-                rix = ccx - xi_
-                riy = ccy - yi_
-                vrx = -(ui - wi * riy)
-                vry = -(vi + wi * rix)
-                pid = WALL_PARTNER_BASE - (2 * k + e)
-                hx, hy, fresh = _history(old_count, old_partner, old_disp, i, pid, nh)
-                cfx, cfy, fn, hx, hy = spring_dashpot(
-                    overlap, nnx, nny, vrx, vry, hx, hy, inv_mi, k_n, k_t, zeta, mu, dt, fresh
-                )
-                if nh < n_slots:
-                    new_partner[i, nh] = pid
-                    new_disp[i, nh, 0] = hx
-                    new_disp[i, nh, 1] = hy
-                    nh += 1
-                else:
-                    overflow[i] = 1
-                fx += cfx
-                fy += cfy
-                tq += rix * cfy - riy * cfx
-                if overlap > mov * ri:
-                    mov = overlap / ri
-                if not _touch(touch_count, touch_target, touch_force, i, k, fn, -cfx, -cfy):
-                    overflow[i] = 2
-        # ---------------------------------------------------------------- structure edges
-        if n_edges > 0:
-            gx = int(math.floor((xi_ - eg_x0) / eg_h))
-            gy = int(math.floor((yi_ - eg_y0) / eg_h))
-            if 0 <= gx < eg_nx and 0 <= gy < eg_ny:
-                gc = gx + eg_nx * gy
-                for kk in range(eg_start[gc], eg_start[gc + 1]):
-                    g = eg_edges[kk]
-                    ax_ = edge_a[g, 0]
-                    ay_ = edge_a[g, 1]
-                    bx_ = edge_b[g, 0]
-                    by_ = edge_b[g, 1]
-                    s, t = closest_points(p0x, p0y, p1x, p1y, ax_, ay_, bx_, by_)
-                    if t >= 1.0:  # the end vertex belongs to the next edge
-                        continue
-                    pix = p0x + s * (p1x - p0x)
-                    piy = p0y + s * (p1y - p0y)
-                    onx = edge_normal[g, 0]
-                    ony = edge_normal[g, 1]
-                    # signed distance of the body point from the edge line (> 0 outside)
-                    side = (pix - ax_) * onx + (piy - ay_) * ony
-                    if side <= 0.0:  # behind the line: the far side of the structure
-                        continue
-                    if t <= 0.0:  # start vertex: only past the end of the previous edge
-                        g0 = edge_prev[g]
-                        if (pix - ax_) * (edge_b[g0, 0] - edge_a[g0, 0]) + (piy - ay_) * (
-                            edge_b[g0, 1] - edge_a[g0, 1]
-                        ) < 0.0:
-                            continue
-                    qx = ax_ + t * (bx_ - ax_)
-                    qy = ay_ + t * (by_ - ay_)
-                    dx = qx - pix
-                    dy = qy - piy
-                    dist = math.sqrt(dx * dx + dy * dy)
-                    overlap = ri - dist
-                    if overlap <= 0.0:
-                        continue
-                    if dist > 1e-12 * ri:
-                        nnx = dx / dist
-                        nny = dy / dist
-                    else:
-                        nnx = -onx
-                        nny = -ony
-                    ccx = pix + nnx * (ri - 0.5 * overlap)
-                    ccy = piy + nny * (ri - 0.5 * overlap)
-                    rix = ccx - xi_
-                    riy = ccy - yi_
-                    vrx = -(ui - wi * riy)
-                    vry = -(vi + wi * rix)
-                    pid = EDGE_PARTNER_BASE - g
-                    hx, hy, fresh = _history(old_count, old_partner, old_disp, i, pid, nh)
-                    cfx, cfy, fn, hx, hy = spring_dashpot(
-                        overlap, nnx, nny, vrx, vry, hx, hy, inv_mi, k_n, k_t, zeta, mu, dt, fresh
-                    )
-                    if nh < n_slots:
-                        new_partner[i, nh] = pid
-                        new_disp[i, nh, 0] = hx
-                        new_disp[i, nh, 1] = hy
-                        nh += 1
-                    else:
-                        overflow[i] = 1
-                    fx += cfx
-                    fy += cfy
-                    tq += rix * cfy - riy * cfx
-                    if overlap > mov * ri:
-                        mov = overlap / ri
-                    target = N_WALL_TARGETS + edge_structure[g]
-                    if not _touch(
-                        touch_count, touch_target, touch_force, i, target, fn, -cfx, -cfy
-                    ):
-                        overflow[i] = 2
-        force[i, 0] += fx
-        force[i, 1] += fy
-        torque[i] += tq
-        new_count[i] = nh
-        max_overlap[i] = mov
+    for i in prange(x.shape[0]):
+        _body_walls(
+            i, x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset, active,
+            wall_pos, wall_closed,
+            edge_a, edge_b, edge_normal, edge_structure, edge_prev,
+            eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
+            k_n, k_t, zeta, mu, dt,
+            old_count, old_partner, old_disp, new_count, new_partner, new_disp,
+            force, torque, touch_count, touch_target, touch_force, max_overlap, overflow,
+            axis_x, axis_y,
+        )  # fmt: skip
 
 
 @njit(cache=True, parallel=True, error_model="numpy")

@@ -1,7 +1,7 @@
 """The shallow-water model: state, one stepping interface, diagnostics.
 
-``ShallowWaterModel`` owns the padded state arrays and calls the compiled kernels of
-:mod:`flotsim.swe.kernels`.  Its interface is the one every flotsim model offers:
+``ShallowWaterModel`` owns the padded state arrays and calls the compiled step of
+:mod:`flotsim.swe.step`.  Its interface is the one every flotsim model offers:
 
 - ``time`` (s), ``max_time_step(cfl)`` (s) and ``time_step(dt)``;
 - views ``depth``, ``level``, ``u``, ``v``, ``bed`` of shape ``(ny, nx)``;
@@ -19,7 +19,7 @@ import numpy as np
 
 from flotsim.errors import BlowUpError
 from flotsim.grid import Grid
-from flotsim.swe import kernels
+from flotsim.swe import kernels, step
 from flotsim.swe.boundaries import SIDES, Boundary, fill_prescribed_ghosts, ghost_slices
 from flotsim.swe.structures import Structure, rasterise_structures, structure_faces
 
@@ -69,9 +69,10 @@ class StepStats:
 class _Workspace:
     """Arrays the kernels write each step (allocated once)."""
 
-    edges: np.ndarray  # predicted rows at the block boundaries (see kernels.step)
+    edges: np.ndarray  # predicted rows at the block boundaries (see step.step)
     row_lo: np.ndarray  # first / last column of each row holding water
     row_hi: np.ndarray
+    row_special: np.ndarray  # rows with structure cells (and the ghost rows)
     wall_x: np.ndarray
     wall_y: np.ndarray
     block_stats: np.ndarray = field(default_factory=lambda: np.zeros((1, 6)))
@@ -123,17 +124,18 @@ class ShallowWaterModel:
         self._source_x = np.zeros(shape)
         self._source_y = np.zeros(shape)
         self._faces = structure_faces(self.labels)
-        nb = kernels.default_blocks(grid.cells)
+        nb = step.default_blocks(grid.cells)
         self._ws = _Workspace(
-            edges=np.zeros((nb + 1, 2, shape[1], kernels.N_PRED)),
+            edges=np.zeros((2 * (nb + 1), kernels.N_PRED, shape[1])),
             row_lo=np.zeros(shape[0], dtype=np.int64),
             row_hi=np.zeros(shape[0], dtype=np.int64),
+            row_special=np.zeros(shape[0], dtype=np.bool_),
             wall_x=np.zeros(shape), wall_y=np.zeros(shape),
             block_stats=np.zeros((nb, 6)),
         )
-        serial = grid.cells < kernels.SERIAL_CELLS
-        self._kernels = ((kernels.step_serial, kernels.wave_speed_ratio_serial) if serial
-                         else (kernels.step, kernels.wave_speed_ratio))
+        serial = grid.cells < step.SERIAL_CELLS
+        self._kernels = ((step.step_serial, step.wave_speed_ratio_serial) if serial
+                         else (step.step, step.wave_speed_ratio))
         self._limiter = kernels.LIMITERS[self.parameters.limiter.lower()]
         self._riemann = kernels.RIEMANN_SOLVERS[self.parameters.riemann.lower()]
         self.time = 0.0
@@ -313,7 +315,7 @@ class ShallowWaterModel:
                          self._source_y, dt, g.dx, g.dy, p.gravity, p.dry_depth, self._limiter,
                          p.manning, self._riemann, p.eddy_viscosity, two_d, ws.wall_x,
                          ws.wall_y, ws.block_stats.shape[0], ws.edges, ws.row_lo, ws.row_hi,
-                         ws.block_stats)
+                         ws.row_special, ws.block_stats)
         return ws.block_stats
 
     # ------------------------------------------------------------------ forces
