@@ -221,6 +221,11 @@ def _scratch(state: BodyState) -> tuple[tuple, tuple]:
             np.zeros(n, dtype=np.int64),  # ... exit side
             np.zeros(n, dtype=np.int64),  # body at each position
             np.zeros(n, dtype=np.int64),  # position of each body
+            # touch_* and overflow of the next sub-step (they alternate)
+            np.zeros(n, dtype=np.int64),
+            np.zeros((n, TARGET_SLOTS), dtype=np.int64),
+            np.zeros((n, TARGET_SLOTS, 3)),
+            np.zeros(n, dtype=np.int64),
         )
     h2 = state.scratch["h2"]
     if h2[1] is state.hist_partner:  # the history and its spare swap every sub-step

@@ -22,6 +22,9 @@ EDGE_PARTNER_BASE = -9
 #: number of wall targets preceding the structures in target ids
 N_WALL_TARGETS = 4
 
+#: bodies per task of the parallel loops over the bodies
+CHUNK = 512
+
 STATUS_OK = 0
 STATUS_HISTORY_FULL = 1
 STATUS_TARGETS_FULL = 2
@@ -519,9 +522,9 @@ def store_pair_history(order, pair_start, pair_j, pair_disp, pair_on, count, par
 # ---------------------------------------------------------------------------------------------
 # contact forces
 # ---------------------------------------------------------------------------------------------
-@njit(cache=True, inline="always", error_model="numpy")
-def _body_walls(
-    i, x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset, active,
+@njit(cache=True, error_model="numpy")
+def _walls_range(
+    lo, hi, x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset, active,
     wall_pos, wall_closed,
     edge_a, edge_b, edge_normal, edge_structure, edge_prev,
     eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
@@ -530,143 +533,75 @@ def _body_walls(
     force, torque, touch_count, touch_target, touch_force, max_overlap, overflow,
     axis_x, axis_y,
 ):  # fmt: skip
-    """Body i's part of :func:`body_contacts`: half axis vector, outputs reset, walls and
-    structure edges (arguments as in :func:`contact_forces`)."""
+    """:func:`body_contacts` for the bodies lo <= i < hi (serial)."""
     n_slots = new_partner.shape[1]
     n_edges = edge_a.shape[0]
-    if half_length[i] > 0.0:
-        ang = heading[i] + axis_offset[i]
-        axis_x[i] = half_length[i] * math.cos(ang)
-        axis_y[i] = half_length[i] * math.sin(ang)
-    else:
-        axis_x[i] = 0.0
-        axis_y[i] = 0.0
-    force[i, 0] = 0.0
-    force[i, 1] = 0.0
-    torque[i] = 0.0
-    touch_count[i] = 0
-    new_count[i] = 0
-    max_overlap[i] = 0.0
-    overflow[i] = 0
-    if not active[i]:
-        return
-    xi_ = x[i]
-    yi_ = y[i]
-    ri = radius[i]
-    ai = half_length[i]
-    inv_mi = inv_mass[i]
-    ex = axis_x[i]
-    ey = axis_y[i]
-    p0x = xi_ - ex
-    p0y = yi_ - ey
-    p1x = xi_ + ex
-    p1y = yi_ + ey
-    ui = u[i]
-    vi = v[i]
-    wi = omega[i]
-    fx = 0.0
-    fy = 0.0
-    tq = 0.0
-    nh = new_count[i]
-    mov = max_overlap[i]
-    # ---------------------------------------------------------------- walls
-    n_ends = 2 if ai > 0.0 else 1
-    for k in range(4):
-        if not wall_closed[k]:
+    for i in range(lo, hi):
+        if half_length[i] > 0.0:
+            ang = heading[i] + axis_offset[i]
+            axis_x[i] = half_length[i] * math.cos(ang)
+            axis_y[i] = half_length[i] * math.sin(ang)
+        else:
+            axis_x[i] = 0.0
+            axis_y[i] = 0.0
+        force[i, 0] = 0.0
+        force[i, 1] = 0.0
+        torque[i] = 0.0
+        touch_count[i] = 0
+        new_count[i] = 0
+        max_overlap[i] = 0.0
+        overflow[i] = 0
+        if not active[i]:
             continue
-        for e in range(n_ends):
-            px = p0x if e == 0 else p1x
-            py = p0y if e == 0 else p1y
-            if k == 0:
-                dist = px - wall_pos[0]
-                nnx, nny = -1.0, 0.0
-            elif k == 1:
-                dist = wall_pos[1] - px
-                nnx, nny = 1.0, 0.0
-            elif k == 2:
-                dist = py - wall_pos[2]
-                nnx, nny = 0.0, -1.0
-            else:
-                dist = wall_pos[3] - py
-                nnx, nny = 0.0, 1.0
-            overlap = ri - dist
-            if overlap <= 0.0:
+        xi_ = x[i]
+        yi_ = y[i]
+        ri = radius[i]
+        ai = half_length[i]
+        inv_mi = inv_mass[i]
+        ex = axis_x[i]
+        ey = axis_y[i]
+        p0x = xi_ - ex
+        p0y = yi_ - ey
+        p1x = xi_ + ex
+        p1y = yi_ + ey
+        ui = u[i]
+        vi = v[i]
+        wi = omega[i]
+        fx = 0.0
+        fy = 0.0
+        tq = 0.0
+        nh = new_count[i]
+        mov = max_overlap[i]
+        # ---------------------------------------------------------------- walls
+        n_ends = 2 if ai > 0.0 else 1
+        for k in range(4):
+            if not wall_closed[k]:
                 continue
-            ccx = px + nnx * (ri - 0.5 * overlap)
-            ccy = py + nny * (ri - 0.5 * overlap)
-            rix = ccx - xi_
-            riy = ccy - yi_
-            vrx = -(ui - wi * riy)
-            vry = -(vi + wi * rix)
-            pid = WALL_PARTNER_BASE - (2 * k + e)
-            hx, hy, fresh = _history(old_count, old_partner, old_disp, i, pid, nh)
-            cfx, cfy, fn, hx, hy = spring_dashpot(
-                overlap, nnx, nny, vrx, vry, hx, hy, inv_mi, k_n, k_t, zeta, mu, dt, fresh
-            )
-            if nh < n_slots:
-                new_partner[i, nh] = pid
-                new_disp[i, nh, 0] = hx
-                new_disp[i, nh, 1] = hy
-                nh += 1
-            else:
-                overflow[i] = 1
-            fx += cfx
-            fy += cfy
-            tq += rix * cfy - riy * cfx
-            if overlap > mov * ri:
-                mov = overlap / ri
-            if not _touch(touch_count, touch_target, touch_force, i, k, fn, -cfx, -cfy):
-                overflow[i] = 2
-    # ---------------------------------------------------------------- structure edges
-    if n_edges > 0:
-        gx = int(math.floor((xi_ - eg_x0) / eg_h))
-        gy = int(math.floor((yi_ - eg_y0) / eg_h))
-        if 0 <= gx < eg_nx and 0 <= gy < eg_ny:
-            gc = gx + eg_nx * gy
-            for kk in range(eg_start[gc], eg_start[gc + 1]):
-                g = eg_edges[kk]
-                ax_ = edge_a[g, 0]
-                ay_ = edge_a[g, 1]
-                bx_ = edge_b[g, 0]
-                by_ = edge_b[g, 1]
-                s, t = closest_points(p0x, p0y, p1x, p1y, ax_, ay_, bx_, by_)
-                if t >= 1.0:  # the end vertex belongs to the next edge
-                    continue
-                pix = p0x + s * (p1x - p0x)
-                piy = p0y + s * (p1y - p0y)
-                onx = edge_normal[g, 0]
-                ony = edge_normal[g, 1]
-                # signed distance of the body point from the edge line (> 0 outside)
-                side = (pix - ax_) * onx + (piy - ay_) * ony
-                if side <= 0.0:  # behind the line: the far side of the structure
-                    continue
-                if t <= 0.0:  # start vertex: only past the end of the previous edge
-                    g0 = edge_prev[g]
-                    if (pix - ax_) * (edge_b[g0, 0] - edge_a[g0, 0]) + (piy - ay_) * (
-                        edge_b[g0, 1] - edge_a[g0, 1]
-                    ) < 0.0:
-                        continue
-                qx = ax_ + t * (bx_ - ax_)
-                qy = ay_ + t * (by_ - ay_)
-                dx = qx - pix
-                dy = qy - piy
-                dist = math.sqrt(dx * dx + dy * dy)
+            for e in range(n_ends):
+                px = p0x if e == 0 else p1x
+                py = p0y if e == 0 else p1y
+                if k == 0:
+                    dist = px - wall_pos[0]
+                    nnx, nny = -1.0, 0.0
+                elif k == 1:
+                    dist = wall_pos[1] - px
+                    nnx, nny = 1.0, 0.0
+                elif k == 2:
+                    dist = py - wall_pos[2]
+                    nnx, nny = 0.0, -1.0
+                else:
+                    dist = wall_pos[3] - py
+                    nnx, nny = 0.0, 1.0
                 overlap = ri - dist
                 if overlap <= 0.0:
                     continue
-                if dist > 1e-12 * ri:
-                    nnx = dx / dist
-                    nny = dy / dist
-                else:
-                    nnx = -onx
-                    nny = -ony
-                ccx = pix + nnx * (ri - 0.5 * overlap)
-                ccy = piy + nny * (ri - 0.5 * overlap)
+                ccx = px + nnx * (ri - 0.5 * overlap)
+                ccy = py + nny * (ri - 0.5 * overlap)
                 rix = ccx - xi_
                 riy = ccy - yi_
                 vrx = -(ui - wi * riy)
                 vry = -(vi + wi * rix)
-                pid = EDGE_PARTNER_BASE - g
+                pid = WALL_PARTNER_BASE - (2 * k + e)
                 hx, hy, fresh = _history(old_count, old_partner, old_disp, i, pid, nh)
                 cfx, cfy, fn, hx, hy = spring_dashpot(
                     overlap, nnx, nny, vrx, vry, hx, hy, inv_mi, k_n, k_t, zeta, mu, dt, fresh
@@ -683,16 +618,84 @@ def _body_walls(
                 tq += rix * cfy - riy * cfx
                 if overlap > mov * ri:
                     mov = overlap / ri
-                target = N_WALL_TARGETS + edge_structure[g]
-                if not _touch(
-                    touch_count, touch_target, touch_force, i, target, fn, -cfx, -cfy
-                ):
+                if not _touch(touch_count, touch_target, touch_force, i, k, fn, -cfx, -cfy):
                     overflow[i] = 2
-    force[i, 0] += fx
-    force[i, 1] += fy
-    torque[i] += tq
-    new_count[i] = nh
-    max_overlap[i] = mov
+        # ---------------------------------------------------------------- structure edges
+        if n_edges > 0:
+            gx = int(math.floor((xi_ - eg_x0) / eg_h))
+            gy = int(math.floor((yi_ - eg_y0) / eg_h))
+            if 0 <= gx < eg_nx and 0 <= gy < eg_ny:
+                gc = gx + eg_nx * gy
+                for kk in range(eg_start[gc], eg_start[gc + 1]):
+                    g = eg_edges[kk]
+                    ax_ = edge_a[g, 0]
+                    ay_ = edge_a[g, 1]
+                    bx_ = edge_b[g, 0]
+                    by_ = edge_b[g, 1]
+                    s, t = closest_points(p0x, p0y, p1x, p1y, ax_, ay_, bx_, by_)
+                    if t >= 1.0:  # the end vertex belongs to the next edge
+                        continue
+                    pix = p0x + s * (p1x - p0x)
+                    piy = p0y + s * (p1y - p0y)
+                    onx = edge_normal[g, 0]
+                    ony = edge_normal[g, 1]
+                    # signed distance of the body point from the edge line (> 0 outside)
+                    side = (pix - ax_) * onx + (piy - ay_) * ony
+                    if side <= 0.0:  # behind the line: the far side of the structure
+                        continue
+                    if t <= 0.0:  # start vertex: only past the end of the previous edge
+                        g0 = edge_prev[g]
+                        if (pix - ax_) * (edge_b[g0, 0] - edge_a[g0, 0]) + (piy - ay_) * (
+                            edge_b[g0, 1] - edge_a[g0, 1]
+                        ) < 0.0:
+                            continue
+                    qx = ax_ + t * (bx_ - ax_)
+                    qy = ay_ + t * (by_ - ay_)
+                    dx = qx - pix
+                    dy = qy - piy
+                    dist = math.sqrt(dx * dx + dy * dy)
+                    overlap = ri - dist
+                    if overlap <= 0.0:
+                        continue
+                    if dist > 1e-12 * ri:
+                        nnx = dx / dist
+                        nny = dy / dist
+                    else:
+                        nnx = -onx
+                        nny = -ony
+                    ccx = pix + nnx * (ri - 0.5 * overlap)
+                    ccy = piy + nny * (ri - 0.5 * overlap)
+                    rix = ccx - xi_
+                    riy = ccy - yi_
+                    vrx = -(ui - wi * riy)
+                    vry = -(vi + wi * rix)
+                    pid = EDGE_PARTNER_BASE - g
+                    hx, hy, fresh = _history(old_count, old_partner, old_disp, i, pid, nh)
+                    cfx, cfy, fn, hx, hy = spring_dashpot(
+                        overlap, nnx, nny, vrx, vry, hx, hy, inv_mi, k_n, k_t, zeta, mu, dt, fresh
+                    )
+                    if nh < n_slots:
+                        new_partner[i, nh] = pid
+                        new_disp[i, nh, 0] = hx
+                        new_disp[i, nh, 1] = hy
+                        nh += 1
+                    else:
+                        overflow[i] = 1
+                    fx += cfx
+                    fy += cfy
+                    tq += rix * cfy - riy * cfx
+                    if overlap > mov * ri:
+                        mov = overlap / ri
+                    target = N_WALL_TARGETS + edge_structure[g]
+                    if not _touch(
+                        touch_count, touch_target, touch_force, i, target, fn, -cfx, -cfy
+                    ):
+                        overflow[i] = 2
+        force[i, 0] += fx
+        force[i, 1] += fy
+        torque[i] += tq
+        new_count[i] = nh
+        max_overlap[i] = mov
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
@@ -708,14 +711,17 @@ def body_contacts(
 ):  # fmt: skip
     """Reset the contact outputs of every body and add its wall and structure contacts.
 
-    One parallel pass over the bodies: half axis vectors (no trigonometry in the pair loop),
-    outputs reset, walls (one contact per segment end) and structure edges.  Arguments as
+    One parallel pass over chunks of :data:`CHUNK` bodies: half axis vectors (no
+    trigonometry in the pair loop), outputs reset, walls (one contact per segment end) and
+    structure edges.  Arguments as
     in :func:`contact_forces`; the history of the wall and structure contacts goes to the
     first ``new_count`` slots.
     """
-    for i in prange(x.shape[0]):
-        _body_walls(
-            i, x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset, active,
+    n = x.shape[0]
+    for c in prange((n + CHUNK - 1) // CHUNK):
+        _walls_range(
+            c * CHUNK, min(n, (c + 1) * CHUNK),
+            x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset, active,
             wall_pos, wall_closed,
             edge_a, edge_b, edge_normal, edge_structure, edge_prev,
             eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
@@ -973,67 +979,20 @@ def contact_forces(
 # ---------------------------------------------------------------------------------------------
 # kernels
 # ---------------------------------------------------------------------------------------------
-@njit(cache=True, parallel=True, error_model="numpy")
-def integrate_substep(
-    x, y, heading, u, v, omega, mass, inertia, active,
+@njit(cache=True, error_model="numpy")
+def _advance_range(
+    lo, hi, x, y, heading, u, v, omega, mass, inertia, active,
     contact_force, contact_torque, fluid_force, fluid_torque, bed_load,
     mu_s, mu_k, dt, one_dimensional, wall_pos, wall_open, t_end, exit_time, exit_side,
     overflow, max_overlap, x_ref, y_ref,
 ):  # fmt: skip
-    """One semi-implicit Euler step of every active body, with Coulomb bed friction.
-
-    The same parallel loop also checks the sub-step (one parallel region instead of two).
-
-    Parameters
-    ----------
-    x, y, heading, u, v, omega : ndarray, shape (n,)
-        Updated in place (m, rad, m/s, rad/s).
-    mass, inertia : ndarray, shape (n,)
-        kg, kg m^2.
-    active : ndarray of bool, shape (n,)
-        Updated in place (bodies leaving through an open side).
-    contact_force, fluid_force : ndarray, shape (n, 2)
-        N.
-    contact_torque, fluid_torque : ndarray, shape (n,)
-        N m.
-    bed_load : ndarray, shape (n,)
-        Bed normal load N >= 0 (N).
-    mu_s, mu_k : float
-        Static and kinetic bed friction coefficients.
-    dt : float
-        Sub-step (s).
-    one_dimensional : bool
-        Move along x only: y, v, heading and omega are left untouched (the y force and the
-        torque are ignored, and bed friction sees the x velocity only).
-    wall_pos : ndarray, shape (4,)
-        x_min, x_max, y_min, y_max (m).
-    wall_open : ndarray of bool, shape (4,)
-        Open sides.
-    t_end : float
-        Time at the end of the sub-step (s), recorded as the exit time.
-    exit_time, exit_side : ndarray, shape (n,)
-        Written for bodies that leave.
-    overflow, max_overlap : ndarray, shape (n,)
-        Slot overflow flags and overlap ratios of :func:`flotsim.dem.contacts.contact_forces`.
-    x_ref, y_ref : ndarray, shape (n,)
-        Positions (m) at which the cell list was built.
-
-    Returns
-    -------
-    n_hist, n_targ, n_bad : int
-        Bodies whose history slots overflowed, whose target slots overflowed, and active
-        bodies with a non-finite state after the step.
-    d2 : float
-        Largest squared displacement (m^2) of an active body since the cell list was built.
-    mov : float
-        Largest overlap ratio of the sub-step.
-    """
+    """:func:`integrate_substep` for the bodies lo <= i < hi (serial; same returns)."""
     n_hist = 0
     n_targ = 0
     n_bad = 0
     d2 = 0.0
     mov = 0.0
-    for i in prange(x.shape[0]):
+    for i in range(lo, hi):
         if overflow[i] == 1:
             n_hist += 1
         elif overflow[i] == 2:
@@ -1121,6 +1080,140 @@ def integrate_substep(
             dx = x[i] - x_ref[i]
             dy = y[i] - y_ref[i]
             d2 = max(d2, dx * dx + dy * dy)
+    return n_hist, n_targ, n_bad, d2, mov
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def integrate_substep(
+    x, y, heading, u, v, omega, mass, inertia, active,
+    contact_force, contact_torque, fluid_force, fluid_torque, bed_load,
+    mu_s, mu_k, dt, one_dimensional, wall_pos, wall_open, t_end, exit_time, exit_side,
+    overflow, max_overlap, x_ref, y_ref,
+):  # fmt: skip
+    """One semi-implicit Euler step of every active body, with Coulomb bed friction.
+
+    The same parallel loop (over chunks of :data:`CHUNK` bodies) also checks the sub-step
+    (one parallel region instead of two).
+
+    Parameters
+    ----------
+    x, y, heading, u, v, omega : ndarray, shape (n,)
+        Updated in place (m, rad, m/s, rad/s).
+    mass, inertia : ndarray, shape (n,)
+        kg, kg m^2.
+    active : ndarray of bool, shape (n,)
+        Updated in place (bodies leaving through an open side).
+    contact_force, fluid_force : ndarray, shape (n, 2)
+        N.
+    contact_torque, fluid_torque : ndarray, shape (n,)
+        N m.
+    bed_load : ndarray, shape (n,)
+        Bed normal load N >= 0 (N).
+    mu_s, mu_k : float
+        Static and kinetic bed friction coefficients.
+    dt : float
+        Sub-step (s).
+    one_dimensional : bool
+        Move along x only: y, v, heading and omega are left untouched (the y force and the
+        torque are ignored, and bed friction sees the x velocity only).
+    wall_pos : ndarray, shape (4,)
+        x_min, x_max, y_min, y_max (m).
+    wall_open : ndarray of bool, shape (4,)
+        Open sides.
+    t_end : float
+        Time at the end of the sub-step (s), recorded as the exit time.
+    exit_time, exit_side : ndarray, shape (n,)
+        Written for bodies that leave.
+    overflow, max_overlap : ndarray, shape (n,)
+        Slot overflow flags and overlap ratios of :func:`flotsim.dem.contacts.contact_forces`.
+    x_ref, y_ref : ndarray, shape (n,)
+        Positions (m) at which the cell list was built.
+
+    Returns
+    -------
+    n_hist, n_targ, n_bad : int
+        Bodies whose history slots overflowed, whose target slots overflowed, and active
+        bodies with a non-finite state after the step.
+    d2 : float
+        Largest squared displacement (m^2) of an active body since the cell list was built.
+    mov : float
+        Largest overlap ratio of the sub-step.
+    """
+    n_hist = 0
+    n_targ = 0
+    n_bad = 0
+    d2 = 0.0
+    mov = 0.0
+    n = x.shape[0]
+    for c in prange((n + CHUNK - 1) // CHUNK):
+        c_hist, c_targ, c_bad, c_d2, c_mov = _advance_range(
+            c * CHUNK, min(n, (c + 1) * CHUNK),
+            x, y, heading, u, v, omega, mass, inertia, active,
+            contact_force, contact_torque, fluid_force, fluid_torque, bed_load,
+            mu_s, mu_k, dt, one_dimensional, wall_pos, wall_open, t_end, exit_time, exit_side,
+            overflow, max_overlap, x_ref, y_ref,
+        )  # fmt: skip
+        n_hist += c_hist
+        n_targ += c_targ
+        n_bad += c_bad
+        d2 = max(d2, c_d2)
+        mov = max(mov, c_mov)
+    return n_hist, n_targ, n_bad, d2, mov
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def integrate_and_walls(
+    x, y, heading, u, v, omega, mass, inertia, active,
+    contact_force, contact_torque, fluid_force, fluid_torque, bed_load,
+    mu_s, mu_k, dt, one_dimensional, wall_pos, wall_open, t_end, exit_time, exit_side,
+    overflow, max_overlap, x_ref, y_ref,
+    inv_mass, radius, half_length, axis_offset, wall_closed,
+    edge_a, edge_b, edge_normal, edge_structure, edge_prev,
+    eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
+    k_n, k_t, zeta, mu,
+    old_count, old_partner, old_disp, new_count, new_partner, new_disp,
+    touch_count, touch_target, touch_force, overflow_next, axis_x, axis_y,
+):  # fmt: skip
+    """:func:`integrate_substep`, then :func:`body_contacts` of the next sub-step, in one
+    pass over the bodies (the wall and structure contacts of a body depend on it alone).
+
+    The first arguments and the returns are those of :func:`integrate_substep` (the checks
+    are of this sub-step); ``contact_force``, ``contact_torque`` and ``max_overlap`` are then
+    reset and filled with the wall and structure contacts of the next sub-step, and
+    ``inv_mass`` ... ``axis_y`` are the remaining arguments of :func:`body_contacts` for it
+    (``old_*`` the history of this sub-step, ``new_*`` and ``touch_*`` other arrays than
+    this sub-step's, ``overflow_next`` another array than ``overflow``).
+    """
+    n_hist = 0
+    n_targ = 0
+    n_bad = 0
+    d2 = 0.0
+    mov = 0.0
+    n = x.shape[0]
+    for c in prange((n + CHUNK - 1) // CHUNK):
+        lo = c * CHUNK
+        hi = min(n, lo + CHUNK)
+        c_hist, c_targ, c_bad, c_d2, c_mov = _advance_range(
+            lo, hi, x, y, heading, u, v, omega, mass, inertia, active,
+            contact_force, contact_torque, fluid_force, fluid_torque, bed_load,
+            mu_s, mu_k, dt, one_dimensional, wall_pos, wall_open, t_end, exit_time, exit_side,
+            overflow, max_overlap, x_ref, y_ref,
+        )  # fmt: skip
+        n_hist += c_hist
+        n_targ += c_targ
+        n_bad += c_bad
+        d2 = max(d2, c_d2)
+        mov = max(mov, c_mov)
+        _walls_range(
+            lo, hi, x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset,
+            active, wall_pos, wall_closed,
+            edge_a, edge_b, edge_normal, edge_structure, edge_prev,
+            eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
+            k_n, k_t, zeta, mu, dt,
+            old_count, old_partner, old_disp, new_count, new_partner, new_disp,
+            contact_force, contact_torque, touch_count, touch_target, touch_force, max_overlap,
+            overflow_next, axis_x, axis_y,
+        )  # fmt: skip
     return n_hist, n_targ, n_bad, d2, mov
 
 
@@ -1368,12 +1461,17 @@ def _substep_loop(
     h_count, h_partner, h_disp, h2_count, h2_partner, h2_disp,
     ev_count, ev_target, ev_start, ev_last, ev_peak, ev_impulse,
     target_sum, target_peak, ev_buf,
-    force, torque, touch_count, touch_target, touch_force, max_ov, overflow,
+    force, torque, touch, touch2, max_ov, overflow, overflow2,
     axis_x, axis_y, x_ref, y_ref,
 ):  # fmt: skip
     """The sub-steps of :func:`run_substeps` on the bodies in cell order (``body`` rows,
     ``active``, ``fluid_force``, ``exit_side`` and the history ``h_*`` at the positions of
     ``inv``; ``cells`` the cell list of these positions; ``h2_*`` the spare history).
+
+    The wall and structure contacts of a sub-step are found in the pass that integrates the
+    previous one (:func:`integrate_and_walls`), so their history, the targets touched
+    (``touch``, ``touch2``: (count, target, force)) and the overflow flags alternate between
+    two sets of arrays.
 
     Returns (status, sub-steps done, offending body index, event buffer, events stored,
     largest overlap ratio, current history (count, partner, disp), spare history).
@@ -1401,46 +1499,69 @@ def _substep_loop(
     pair_start, pair_j, pair_disp, pair_on = _pair_list(
         x, y, radius, half_length, cells, skin, h_count, h_partner, h_disp
     )
+    # walls of the first sub-step; from here on h_* hold the history of the current sub-step
+    body_contacts(
+        x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset, active,
+        wall_pos, wall_closed,
+        edge_a, edge_b, edge_normal, edge_structure, edge_prev,
+        eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
+        k_n, k_t, zeta, mu, dt,
+        h_count, h_partner, h_disp, h2_count, h2_partner, h2_disp,
+        force, torque, touch[0], touch[1], touch[2], max_ov, overflow,
+        axis_x, axis_y,
+    )  # fmt: skip
+    h_count, h2_count = h2_count, h_count
+    h_partner, h2_partner = h2_partner, h_partner
+    h_disp, h2_disp = h2_disp, h_disp
     status = STATUS_OK
     bad = -1
     done = n_sub
     for k in range(n_sub):
         order, run_start, _, _, _, strips = cells
         t0 = t_start + k * dt
-        contact_forces(
-            x, y, heading, u, v, omega, inv_mass, radius, half_length, axis_offset, active,
+        pair_contacts(
+            x, y, u, v, omega, inv_mass, radius, half_length, active, axis_x, axis_y,
             order, run_start, strips, pair_start, pair_j, pair_disp, pair_on,
-            wall_pos, wall_closed,
-            edge_a, edge_b, edge_normal, edge_structure, edge_prev,
-            eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
-            k_n, k_t, zeta, mu, dt,
-            h_count, h_partner, h_disp, h2_count, h2_partner, h2_disp,
-            force, torque, touch_count, touch_target, touch_force, max_ov, overflow,
-            axis_x, axis_y,
+            k_n, k_t, zeta, mu, dt, h_partner.shape[1], h_count,
+            force, torque, max_ov, overflow,
         )  # fmt: skip
-        n_hist, n_targ, n_bad, d2, mov = integrate_substep(
-            x, y, heading, u, v, omega, mass, inertia, active,
-            force, torque, fluid_force, fluid_torque, bed_load,
-            mu_s, mu_k, dt, one_dimensional, wall_pos, wall_open, t0 + dt, exit_time, exit_side,
-            overflow, max_ov, x_ref, y_ref,
-        )  # fmt: skip
-        h_count, h2_count = h2_count, h_count
-        h_partner, h2_partner = h2_partner, h_partner
-        h_disp, h2_disp = h2_disp, h_disp
+        last = k + 1 == n_sub
+        if last:
+            n_hist, n_targ, n_bad, d2, mov = integrate_substep(
+                x, y, heading, u, v, omega, mass, inertia, active,
+                force, torque, fluid_force, fluid_torque, bed_load,
+                mu_s, mu_k, dt, one_dimensional, wall_pos, wall_open, t0 + dt, exit_time,
+                exit_side, overflow, max_ov, x_ref, y_ref,
+            )  # fmt: skip
+        else:
+            n_hist, n_targ, n_bad, d2, mov = integrate_and_walls(
+                x, y, heading, u, v, omega, mass, inertia, active,
+                force, torque, fluid_force, fluid_torque, bed_load,
+                mu_s, mu_k, dt, one_dimensional, wall_pos, wall_open, t0 + dt, exit_time,
+                exit_side, overflow, max_ov, x_ref, y_ref,
+                inv_mass, radius, half_length, axis_offset, wall_closed,
+                edge_a, edge_b, edge_normal, edge_structure, edge_prev,
+                eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
+                k_n, k_t, zeta, mu,
+                h_count, h_partner, h_disp, h2_count, h2_partner, h2_disp,
+                touch2[0], touch2[1], touch2[2], overflow2, axis_x, axis_y,
+            )  # fmt: skip
         mov_all = max(mov_all, mov)
         if n_hist + n_targ + n_bad > 0:
             status, bad = _first_bad(active, x, y, heading, u, v, omega, overflow, inv)
             done = k
             break
         status, ev_buf, ev_n, bad = _bookkeeping(
-            touch_count, touch_target, touch_force,
+            touch[0], touch[1], touch[2],
             ev_count, ev_target, ev_start, ev_last, ev_peak, ev_impulse,
             t0, dt, target_sum, target_peak, ev_buf, ev_n, inv,
         )  # fmt: skip
         if status != STATUS_OK:
             done = k
             break
-        if d2 > rebuild_d2 and k + 1 < n_sub:
+        if last:
+            break
+        if d2 > rebuild_d2:
             store_pair_history(order, pair_start, pair_j, pair_disp, pair_on, h_count, h_partner,
                                h_disp)  # fmt: skip
             cells = build_cell_list(x, y, active, cell_size + skin, inv)
@@ -1449,6 +1570,12 @@ def _substep_loop(
             )
             x_ref[:] = x
             y_ref[:] = y
+        # the next sub-step's walls become current
+        h_count, h2_count = h2_count, h_count
+        h_partner, h2_partner = h2_partner, h_partner
+        h_disp, h2_disp = h2_disp, h_disp
+        touch, touch2 = touch2, touch
+        overflow, overflow2 = overflow2, overflow
     store_pair_history(cells[0], pair_start, pair_j, pair_disp, pair_on, h_count, h_partner,
                        h_disp)  # fmt: skip
     return (
@@ -1472,14 +1599,16 @@ def run_substeps(
     force, torque, touch_count, touch_target, touch_force, max_ov, overflow,
     axis_x, axis_y, x_ref, y_ref,
     body, body_active, body_fluid_force, body_exit_side, perm, inv,
+    touch_count2, touch_target2, touch_force2, overflow2,
 ):  # fmt: skip
     """Run ``n_sub`` sub-steps; returns (status, sub-steps done, offending body, history
     arrays now current, event buffer, events stored, largest overlap ratio).
 
-    ``force`` ... ``inv`` are scratch arrays (shapes as in :func:`contact_forces`; ``x_ref``,
-    ``y_ref``, ``body_active``, ``body_exit_side``, ``perm``, ``inv`` (n,); ``body``
-    (:data:`N_BODY_ROWS`, n); ``body_fluid_force`` (n, 2)), kept by the caller from one call
-    to the next so that a call allocates nothing of size N but the cell and pair lists.
+    ``force`` ... ``overflow2`` are scratch arrays (shapes as in :func:`contact_forces`, the
+    ``*2`` ones as their namesakes; ``x_ref``, ``y_ref``, ``body_active``, ``body_exit_side``,
+    ``perm``, ``inv`` (n,); ``body`` (:data:`N_BODY_ROWS`, n); ``body_fluid_force`` (n, 2)),
+    kept by the caller from one call to the next so that a call allocates nothing of size N
+    but the cell and pair lists.
 
     The cell list is built with cells of ``cell_size`` (the largest centre distance of two
     touching capsules) plus a skin of 5 %, and the pair list from it with the skin as margin;
@@ -1514,7 +1643,8 @@ def run_substeps(
         h2_count, h2_partner, h2_disp, h_count, h_partner, h_disp,
         ev_count, ev_target, ev_start, ev_last, ev_peak, ev_impulse,
         target_sum, target_peak, ev_buf,
-        force, torque, touch_count, touch_target, touch_force, max_ov, overflow,
+        force, torque, (touch_count, touch_target, touch_force),
+        (touch_count2, touch_target2, touch_force2), max_ov, overflow, overflow2,
         axis_x, axis_y, x_ref, y_ref,
     )  # fmt: skip
     status, done, bad, ev_buf, ev_n, mov_all, hc, hp, hd, sc, sp, sd = result
