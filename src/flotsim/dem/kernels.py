@@ -25,6 +25,10 @@ N_WALL_TARGETS = 4
 #: bodies per task of the parallel loops over the bodies
 CHUNK = 512
 
+#: fast-math flags of the pair kernel: reassociation, contraction, reciprocals and fast
+#: functions, but not no-NaN / no-Inf, so the blow-up checks keep working
+FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
+
 STATUS_OK = 0
 STATUS_HISTORY_FULL = 1
 STATUS_TARGETS_FULL = 2
@@ -732,7 +736,7 @@ def body_contacts(
         )  # fmt: skip
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
+@njit(cache=True, parallel=True, fastmath=FAST, error_model="numpy")
 def pair_contacts(
     x, y, u, v, omega, inv_mass, radius, half_length, active, axis_x, axis_y,
     order, run_start, strip_start, pair_start, pair_j, pair_disp, pair_on,
@@ -745,7 +749,8 @@ def pair_contacts(
     in two parallel phases: a strip writes to the bodies of its own cells and of the next
     major line only, so two strips of the same parity never write to the same body (no
     races).  The strips do not depend on the number of threads, so neither does the
-    summation order.
+    summation order.  Compiled with the fast-math flags :data:`FAST` (results change at the
+    round-off level only).
 
     Parameters
     ----------
@@ -779,7 +784,7 @@ def pair_contacts(
                 p_hi = pair_start[ka + 1]
                 if p_lo == p_hi:
                     continue
-                i = order[ka]
+                i = np.uint64(order[ka])  # unsigned: no negative-index wraparound
                 if not active[i]:
                     for p in range(p_lo, p_hi):
                         pair_on[p] = False
@@ -805,7 +810,7 @@ def pair_contacts(
                 nh = wall_count[i]
                 mov = max_overlap[i]
                 for p in range(p_lo, p_hi):
-                    j = pair_j[p]
+                    j = np.uint64(pair_j[p])
                     if not active[j]:
                         pair_on[p] = False
                         continue
