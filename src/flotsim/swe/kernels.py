@@ -47,8 +47,11 @@ FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
 #: division by zero gives inf instead of raising), without which no loop with a division
 #: can be vectorised
 HOT = {"cache": True, "fastmath": FAST, "error_model": "numpy"}
-#: the same for functions inlined into the hot kernels
+#: the same for functions inlined into the hot kernels by Numba
 INLINE = {"cache": True, "inline": "always", "error_model": "numpy"}
+#: small pointwise functions: compiled on their own and inlined by LLVM (cheaper to compile
+#: than Numba's inlining; constant arguments such as the limiter code still fold)
+POINT = {"cache": True, "fastmath": FAST, "error_model": "numpy"}
 TRANSMISSIVE = 2
 PRESCRIBED = 3
 #: prescribed discharge: the mass flux through the face is the prescribed one exactly
@@ -58,7 +61,7 @@ LIMITERS = {"minmod": 0, "vanleer": 1, "van_leer": 1, "mc": 2, "superbee": 3, "n
 RIEMANN_SOLVERS = {"hll": 0, "hllc": 1}
 
 
-@njit(**INLINE)
+@njit(**POINT)
 def limited_difference(back: float, forward: float, limiter: int) -> float:
     """Slope-limited undivided difference from the backward and forward differences.
 

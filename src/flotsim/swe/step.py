@@ -81,7 +81,7 @@ def _face_rows(n):
     return (np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n))
 
 
-@njit(**INLINE)
+@njit(**HOT)
 def _store_pred(src, dst, k, lo, hi):
     """Copy columns ``lo..hi`` of the predicted row ``src`` (tuple) into ``dst[k]``
     (array of shape (n, N_PRED, nx+2))."""
@@ -89,7 +89,7 @@ def _store_pred(src, dst, k, lo, hi):
         dst[k, v, lo:hi + 1] = src[v][lo:hi + 1]
 
 
-@njit(**INLINE)
+@njit(**HOT)
 def _load_pred(src, k, dst, lo, hi):
     """Copy columns ``lo..hi`` of ``src[k]`` into the predicted row ``dst`` (tuple)."""
     for v in range(N_PRED):
@@ -360,12 +360,9 @@ def predict_row(j, i_lo, i_hi, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limit
     if i_hi < i_lo:
         return
     i1 = i_hi + 1
-    # one loop per common limiter, so that the limiter is a constant in the loop
+    # the default limiter gets its own loop, in which it is a constant
     if limiter == 0:
         _predict_cells(j, i_lo, i1, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, 0, source_x,
-                       source_y, out)
-    elif limiter == 1:
-        _predict_cells(j, i_lo, i1, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, 1, source_x,
                        source_y, out)
     else:
         _predict_cells(j, i_lo, i1, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter,
@@ -375,7 +372,7 @@ def predict_row(j, i_lo, i_hi, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limit
 
 
 # --------------------------------------------------------------------------- faces
-@njit(**INLINE)
+@njit(**HOT)
 def _x_face(j, i, P, z, kind, g, tangential, viscosity, dx):
     """Flux through the x face west of cell ``i`` in row ``j`` (between ``i-1`` and ``i``),
     for any kinds of the two cells; ``P`` holds the row's predicted state.
@@ -440,7 +437,7 @@ def _x_face(j, i, P, z, kind, g, tangential, viscosity, dx):
     return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
 
 
-@njit(**INLINE)
+@njit(**HOT)
 def _y_face(j, i, Ps, Pn, z, kind, g, tangential, viscosity, dy):
     """Flux through the y face south of cell ``(j, i)``; see :func:`_x_face`.  ``Ps`` and
     ``Pn`` hold the predicted states of rows ``j-1`` and ``j``.
@@ -555,7 +552,7 @@ def _fluid_faces(i0, i1, L, R, zl, zr, sh, sz, sn, st, g, tangential, viscosity,
         f5[k] = zf
 
 
-@njit(**INLINE)
+@njit(**HOT)
 def _fix_x_face(j, i, P, z, kind, g, tangential, viscosity, dx, F, wall_x):
     """Make x face ``i`` of row ``j`` again with :func:`_x_face` if it touches a non-fluid
     cell (into ``F``, and its wall force into ``wall_x``); returns its outflow (m^2/s)."""
