@@ -1247,26 +1247,38 @@ def _first_bad(active, x, y, heading, u, v, omega, overflow, inv):
 def _bookkeeping(
     touch_count, touch_target, touch_force,
     ev_count, ev_target, ev_start, ev_last, ev_peak, ev_impulse,
-    t0, dt, target_sum, target_peak, ev_buf, ev_n, inv,
+    t0, dt, target_sum, target_peak, ev_buf, ev_n, inv, perm, listed,
 ):  # fmt: skip
     """Serial pass after a sub-step: impact events and target force sums.
 
     Events of targets no longer touched are closed into ``ev_buf`` (rows: body, target,
     t_start, t_end, peak normal force, impulse; enlarged when full).  Returns (status, event
     buffer, events stored, offending body or -1).  The ``touch_*`` arrays are in the sub-step
-    order, the ``ev_*`` arrays by body index; ``inv`` (body index -> position) visits the
-    bodies by index, so the sums and the events do not depend on the order of the sub-steps.
+    order (``perm``: body at each position, ``inv``: position of each body), the ``ev_*``
+    arrays by body index.  Only the bodies that touch a target or have an open event are
+    visited (listed in the scratch array ``listed``, shape (n,), by two sequential scans), in
+    the order of their indices, so the sums and the events do not depend on the order of the
+    sub-steps.
     """
     n = touch_count.shape[0]
     t1 = t0 + dt
     n_targets = target_sum.shape[0]
     sub = np.zeros((n_targets, 3))
+    m = 0
+    for q in range(n):
+        if touch_count[q] > 0:
+            listed[m] = perm[q]
+            m += 1
     for b in range(n):
+        if ev_count[b] > 0 and touch_count[inv[b]] == 0:
+            listed[m] = b
+            m += 1
+    listed[:m].sort()
+    for r in range(m):
+        b = listed[r]
         i = inv[b]
         nt = touch_count[i]
         ne = ev_count[b]
-        if nt == 0 and ne == 0:
-            continue
         for q in range(nt):
             tg = touch_target[i, q]
             sub[tg, 0] += touch_force[i, q, 0]
@@ -1458,7 +1470,8 @@ def _pair_list(x, y, radius, half_length, cells, skin, h_count, h_partner, h_dis
 
 @njit(cache=True, error_model="numpy")
 def _substep_loop(
-    n_sub, dt, t_start, body, active, fluid_force, exit_side, inv, cells, one_dimensional,
+    n_sub, dt, t_start, body, active, fluid_force, exit_side, perm, inv, cells,
+    one_dimensional,
     wall_pos, wall_closed, wall_open,
     edge_a, edge_b, edge_normal, edge_structure, edge_prev,
     eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
@@ -1471,7 +1484,8 @@ def _substep_loop(
 ):  # fmt: skip
     """The sub-steps of :func:`run_substeps` on the bodies in cell order (``body`` rows,
     ``active``, ``fluid_force``, ``exit_side`` and the history ``h_*`` at the positions of
-    ``inv``; ``cells`` the cell list of these positions; ``h2_*`` the spare history).
+    ``inv``, ``perm`` the body at each position; ``cells`` the cell list of these positions;
+    ``h2_*`` the spare history).
 
     The wall and structure contacts of a sub-step are found in the pass that integrates the
     previous one (:func:`integrate_and_walls`), so their history, the targets touched
@@ -1498,6 +1512,7 @@ def _substep_loop(
     exit_time = body[ROW_EXIT_TIME]
     x_ref[:] = x
     y_ref[:] = y
+    listed = np.empty(x.shape[0], dtype=np.int64)  # bodies visited by the bookkeeping
     ev_n = 0
     mov_all = 0.0
     rebuild_d2 = (0.5 * skin) ** 2
@@ -1559,7 +1574,7 @@ def _substep_loop(
         status, ev_buf, ev_n, bad = _bookkeeping(
             touch[0], touch[1], touch[2],
             ev_count, ev_target, ev_start, ev_last, ev_peak, ev_impulse,
-            t0, dt, target_sum, target_peak, ev_buf, ev_n, inv,
+            t0, dt, target_sum, target_peak, ev_buf, ev_n, inv, perm, listed,
         )  # fmt: skip
         if status != STATUS_OK:
             done = k
@@ -1640,8 +1655,8 @@ def run_substeps(
     move_history(perm, identity, inv, h_count, h_partner, h_disp, h2_count, h2_partner, h2_disp)
     cells = (identity[: cells[0].shape[0]], cells[1], cells[2], cells[3], cells[4], cells[5])
     result = _substep_loop(
-        n_sub, dt, t_start, body, body_active, body_fluid_force, body_exit_side, inv, cells,
-        one_dimensional, wall_pos, wall_closed, wall_open,
+        n_sub, dt, t_start, body, body_active, body_fluid_force, body_exit_side, perm, inv,
+        cells, one_dimensional, wall_pos, wall_closed, wall_open,
         edge_a, edge_b, edge_normal, edge_structure, edge_prev,
         eg_x0, eg_y0, eg_h, eg_nx, eg_ny, eg_start, eg_edges,
         k_n, k_t, zeta, mu, mu_s, mu_k, cell_size, skin,
