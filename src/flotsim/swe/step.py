@@ -511,28 +511,32 @@ def _fluid_faces(i0, i1, L, R, zl, zr, sh, sz, sn, st, g, tangential, viscosity,
     y the flux rows come back as (mass, normal, tangential) = (mass, y, x) and are swapped by
     the caller's choice of ``F``.
     """
-    lh = L[P_H]
-    ln = L[P_U] if sn == P_SXU else L[P_V]
-    lt = L[P_V] if sn == P_SXU else L[P_U]
-    rh = R[P_H]
-    rn = R[P_U] if sn == P_SXU else R[P_V]
-    rt = R[P_V] if sn == P_SXU else R[P_U]
-    lsh = L[sh]
-    lsz = L[sz]
-    lsn = L[sn]
-    lst = L[st]
-    rsh = R[sh]
-    rsz = R[sz]
-    rsn = R[sn]
-    rst = R[st]
-    f0 = F[0]
-    f1 = F[1]
-    f2 = F[2]
-    f3 = F[3]
-    f4 = F[4]
-    f5 = F[5]
+    # views from i0 and a loop from 0: the indices are then known to be non-negative, so
+    # Numba adds no negative-index wraparound and the loop vectorises
+    lh = L[P_H][i0:i1]
+    ln = (L[P_U] if sn == P_SXU else L[P_V])[i0:i1]
+    lt = (L[P_V] if sn == P_SXU else L[P_U])[i0:i1]
+    rh = R[P_H][i0:i1]
+    rn = (R[P_U] if sn == P_SXU else R[P_V])[i0:i1]
+    rt = (R[P_V] if sn == P_SXU else R[P_U])[i0:i1]
+    lsh = L[sh][i0:i1]
+    lsz = L[sz][i0:i1]
+    lsn = L[sn][i0:i1]
+    lst = L[st][i0:i1]
+    rsh = R[sh][i0:i1]
+    rsz = R[sz][i0:i1]
+    rsn = R[sn][i0:i1]
+    rst = R[st][i0:i1]
+    zl = zl[i0:i1]
+    zr = zr[i0:i1]
+    f0 = F[0][i0:i1]
+    f1 = F[1][i0:i1]
+    f2 = F[2][i0:i1]
+    f3 = F[3][i0:i1]
+    f4 = F[4][i0:i1]
+    f5 = F[5][i0:i1]
     nu = viscosity / d
-    for k in range(i0, i1):
+    for k in range(i1 - i0):
         h_l = max(0.0, lh[k] + lsh[k])
         z_l = zl[k] + lsz[k]
         un_l = ln[k] + lsn[k]
@@ -747,9 +751,10 @@ def _finish_cells(j, i0, i1, eta, qx, qy, z, kind, source_x, source_y, dt, dx, d
 @njit(**_MAX)
 def _row_max(a, i0, i1):
     """Largest of ``a[i0:i1]`` (0 if empty)."""
+    v = a[i0:i1]
     m = 0.0
-    for i in range(i0, i1):
-        m = max(m, a[i])
+    for i in range(v.shape[0]):
+        m = max(m, v[i])
     return m
 
 
