@@ -61,6 +61,7 @@ from flotsim.dem.shapes import height_scalar as _height
 from flotsim.dem.shapes import ray_through_box
 from flotsim.dem.shapes import segment_area_scalar as _segment_area
 from flotsim.dem.shapes import volume_below_scalar as _volume_below
+from flotsim.swe.kernels import HOT as COMPILE
 
 __all__ = ["FluidForces", "body_height", "face_geometry", "face_ray", "fluid_forces",
            "force_kernel"]
@@ -98,7 +99,7 @@ class FluidForces:
     dynamic: NDArray[np.float64]
 
 
-@njit(cache=True)
+@njit(**COMPILE)
 def _area_factor(code, d0, d1, heading, ex, ey, s):
     """Exact wetted projected area of a log over (projected width x wetted height), 1 else."""
     if code != SHAPE_CYLINDER or s <= 0.0:
@@ -113,7 +114,7 @@ def _area_factor(code, d0, d1, heading, ex, ey, s):
     return (d0 * sa * s + _segment_area(d1, s) * ca) / (b * s)
 
 
-@njit(cache=True)
+@njit(**COMPILE)
 def face_geometry(code, d0, d1, d2, heading, ex, ey, n_pts):
     """Strip layout of a footprint seen along the unit direction ``(ex, ey)``.
 
@@ -136,7 +137,7 @@ def face_geometry(code, d0, d1, d2, heading, ex, ey, n_pts):
     return b / n_pts, dbx, dby, nbx, nby
 
 
-@njit(cache=True)
+@njit(**COMPILE)
 def face_ray(code, d0, d1, d2, strip, dbx, dby, nbx, nby, k, n_pts):
     """Lateral offset (m) of strip ``k`` and where its ray enters and leaves the footprint.
 
@@ -158,7 +159,7 @@ def face_ray(code, d0, d1, d2, strip, dbx, dby, nbx, nby, k, n_pts):
     return s, t_in, t_out
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always", **COMPILE)
 def _wetted(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, px, py, z_bottom,
             top):
     """Wetted height (m) of a face at a point and the flow velocity there."""
@@ -174,7 +175,7 @@ def _wetted(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, px, py, 
     return s, uu, vv
 
 
-@njit(cache=True)
+@njit(**COMPILE)
 def _hydrostatic(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
                  code, d0, d1, d2, xc, yc, th, ex, ey, n_pts, z_bottom, top, s_c, half_rg):
     """Hydrostatic force along ``(ex, ey)`` (N) and its yaw torque (N m) from strip rays."""
@@ -198,7 +199,7 @@ def _hydrostatic(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
     return f, tq
 
 
-@njit(cache=True)
+@njit(**COMPILE)
 def _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
                 shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
                 active, n_pts, rho, g, beta, c_dyn, dt,
@@ -311,7 +312,7 @@ def _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
     torque[i] = tq + a_r * td
 
 
-@njit(cache=True)
+@njit(**COMPILE)
 def force_kernel_serial(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
                         shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
                         active, n_pts, rho, g, beta, c_dyn, dt,
@@ -324,7 +325,7 @@ def force_kernel_serial(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_d
                     force, torque, dynamic, bed_load, grounded, immersion, depth)
 
 
-@njit(cache=True, parallel=True)
+@njit(parallel=True, **COMPILE)
 def force_kernel(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
                  shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
                  active, n_pts, rho, g, beta, c_dyn, dt,
@@ -372,7 +373,7 @@ def force_kernel(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
 
 #: bodies from which the parallel kernel pays for its thread start-up (below, one thread
 #: is as fast and does not wait for a second thread on a busy machine)
-PARALLEL_BODIES = 2048
+PARALLEL_BODIES = 256
 
 
 def body_height(state: BodyState) -> NDArray[np.float64]:

@@ -26,6 +26,7 @@ from numba import njit, prange
 from numpy.typing import NDArray
 
 from flotsim.swe.kernels import FLUID
+from flotsim.swe.kernels import HOT as COMPILE
 
 if TYPE_CHECKING:
     from flotsim.swe.model import ShallowWaterModel
@@ -91,7 +92,7 @@ def flow_arrays(flow: ShallowWaterModel) -> FlowArrays:
     )
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always", **COMPILE)
 def axis_weights(p, origin, h, n):
     """Bracketing cells and linear weights along one axis.
 
@@ -109,7 +110,7 @@ def axis_weights(p, origin, h, n):
     return ia, ia + 1, 1.0 - t, t
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always", **COMPILE)
 def bilinear_corner(c, ia, ib, ja, jb, wa, wb, va, vb):
     """Corner ``c`` (0-3) of a bilinear stencil: interior row, column and weight."""
     if c == 0:
@@ -121,7 +122,7 @@ def bilinear_corner(c, ia, ib, ja, jb, wa, wb, va, vb):
     return jb, ib, vb * wb
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always", **COMPILE)
 def sample_point(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, px, py):
     """Flow state at point ``(px, py)`` (m) by wet-only bilinear interpolation.
 
@@ -165,7 +166,7 @@ def sample_point(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, px,
     return bed, bed, 0.0, 0.0, 0.0
 
 
-@njit(cache=True, parallel=True)
+@njit(parallel=True, **COMPILE)
 def _sample_points_kernel(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, pts, out):
     for k in prange(pts.shape[0]):
         e, b, u, v, w = sample_point(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d,

@@ -28,11 +28,12 @@ from flotsim.coupling.sampling import axis_weights, bilinear_corner
 from flotsim.dem import SHAPE_DISC
 from flotsim.dem.shapes import footprint_scalar as _footprint
 from flotsim.swe.kernels import FLUID
+from flotsim.swe.kernels import HOT as COMPILE
 
 __all__ = ["clear_sources", "footprint_counts", "spread_counter_forces"]
 
 
-@njit(cache=True)
+@njit(**COMPILE)
 def _points_per_axis(extent, h, cap):
     n = int(math.ceil(extent / h)) + 1
     if n < 1:
@@ -40,7 +41,7 @@ def _points_per_axis(extent, h, cap):
     return min(n, cap)
 
 
-@njit(cache=True)
+@njit(**COMPILE)
 def footprint_counts(shape, dims, active, h, cap):
     """Number of footprint sample points per axis of each body, shape (n, 2) int64.
 
@@ -57,7 +58,7 @@ def footprint_counts(shape, dims, active, h, cap):
     return out
 
 
-@njit(cache=True)
+@njit(**COMPILE)
 def _point(code, d0, length, width, a, b, na, nb, ch, sh, xc, yc):
     """World coordinates of footprint sample (a, b) and whether it lies in the footprint."""
     xi = ((a + 0.5) / na - 0.5) * length
@@ -68,7 +69,7 @@ def _point(code, d0, length, width, a, b, na, nb, ch, sh, xc, yc):
     return xc + xi * ch - zeta * sh, yc + xi * sh + zeta * ch, inside
 
 
-@njit(cache=True)
+@njit(**COMPILE)
 def spread_counter_forces(eta, z, kind, x0, y0, dx, dy, nx, ny, one_d, h_wet,
                           shape, dims, x, y, heading, active, force, counts, rho,
                           source_x, source_y, touched):
@@ -108,6 +109,9 @@ def spread_counter_forces(eta, z, kind, x0, y0, dx, dy, nx, ny, one_d, h_wet,
     n_t = 0
     lost_x = 0.0
     lost_y = 0.0
+    weight = np.empty(touched.shape[0])
+    sx_flat = source_x.ravel()
+    sy_flat = source_y.ravel()
     for i in range(shape.shape[0]):
         if not active[i]:
             continue
@@ -121,46 +125,47 @@ def spread_counter_forces(eta, z, kind, x0, y0, dx, dy, nx, ny, one_d, h_wet,
         nb = counts[i, 1]
         ch = math.cos(heading[i])
         sh = math.sin(heading[i])
+        # the wet fluid cells under the footprint and their weights, then the shares
+        start = n_t
         total = 0.0
-        for pass_ in range(2):
-            if pass_ == 1:
-                if total <= 0.0:
-                    lost_x += fxi
-                    lost_y += fyi
-                    break
-                sx = -fxi / (total * rho * area)
-                sy = -fyi / (total * rho * area)
-            for a in range(na):
-                for b in range(nb):
-                    px, py, inside = _point(code, dims[i, 0], length, width, a, b, na, nb,
-                                            ch, sh, x[i], y[i])
-                    if not inside:
+        for a in range(na):
+            for b in range(nb):
+                px, py, inside = _point(code, dims[i, 0], length, width, a, b, na, nb,
+                                        ch, sh, x[i], y[i])
+                if not inside:
+                    continue
+                ia, ib, wa, wb = axis_weights(px, x0, dx, nx)
+                if one_d:
+                    ja, jb, va, vb = 0, 0, 1.0, 0.0
+                else:
+                    ja, jb, va, vb = axis_weights(py, y0, dy, ny)
+                for c in range(4):
+                    j, ii, w = bilinear_corner(c, ia, ib, ja, jb, wa, wb, va, vb)
+                    if w == 0.0:
                         continue
-                    ia, ib, wa, wb = axis_weights(px, x0, dx, nx)
-                    if one_d:
-                        ja, jb, va, vb = 0, 0, 1.0, 0.0
-                    else:
-                        ja, jb, va, vb = axis_weights(py, y0, dy, ny)
-                    for c in range(4):
-                        j, ii, w = bilinear_corner(c, ia, ib, ja, jb, wa, wb, va, vb)
-                        if w == 0.0:
-                            continue
-                        jj = j + 1
-                        ic = ii + 1
-                        if kind[jj, ic] != FLUID or eta[jj, ic] - z[jj, ic] <= h_wet:
-                            continue
-                        if pass_ == 0:
-                            total += w
-                        else:
-                            source_x[jj, ic] += sx * w
-                            if not one_d:
-                                source_y[jj, ic] += sy * w
-                            touched[n_t] = jj * nx2 + ic
-                            n_t += 1
+                    jj = j + 1
+                    ic = ii + 1
+                    if kind[jj, ic] != FLUID or eta[jj, ic] - z[jj, ic] <= h_wet:
+                        continue
+                    total += w
+                    touched[n_t] = jj * nx2 + ic
+                    weight[n_t] = w
+                    n_t += 1
+        if total <= 0.0:
+            lost_x += fxi
+            lost_y += fyi
+            n_t = start
+            continue
+        sx = -fxi / (total * rho * area)
+        sy = -fyi / (total * rho * area)
+        for k in range(start, n_t):
+            sx_flat[touched[k]] += sx * weight[k]
+            if not one_d:
+                sy_flat[touched[k]] += sy * weight[k]
     return n_t, lost_x, lost_y
 
 
-@njit(cache=True)
+@njit(**COMPILE)
 def clear_sources(source_x, source_y, touched, n):
     """Zero the source arrays at the first ``n`` flat indices of ``touched``."""
     sx = source_x.ravel()
