@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -158,6 +159,7 @@ def restitution_from_damping(zeta: float) -> float:
     return -(l1 * math.exp(l1 * t) - l2 * math.exp(l2 * t)) / (2.0 * s)
 
 
+@functools.lru_cache(maxsize=64)
 def damping_ratio(restitution: float) -> float:
     """Normal damping ratio zeta of a tension-free linear spring-dashpot with restitution e.
 
@@ -177,6 +179,8 @@ def damping_ratio(restitution: float) -> float:
     -------
     float
         zeta in [0, MAX_DAMPING_RATIO].
+
+    Results are cached: every DEM call asks for the ratio of the same restitution.
     """
     e = float(restitution)
     if e >= 1.0:
