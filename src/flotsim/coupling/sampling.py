@@ -143,23 +143,23 @@ def sample_point(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, px,
     v_acc = 0.0
     z_acc = 0.0
     z_w = 0.0
-    # all four corners without branches (a corner of weight 0 or a structure adds 0)
     for c in range(4):
         j, i, w = bilinear_corner(c, ia, ib, ja, jb, wa, wb, va, vb)
+        if w == 0.0:
+            continue
         jj = j + 1
         ii = i + 1
-        w = w if kind[jj, ii] == FLUID else 0.0
+        if kind[jj, ii] != FLUID:
+            continue
         zc = z[jj, ii]
-        ec = eta[jj, ii]
         z_acc += w * zc
         z_w += w
-        h = ec - zc
-        ww = w if h > h_dry else 0.0
-        rh = ww / max(h, h_dry)
-        wsum += ww
-        e_acc += ww * ec
-        u_acc += rh * qx[jj, ii]
-        v_acc += rh * qy[jj, ii]
+        h = eta[jj, ii] - zc
+        if h > h_dry:
+            wsum += w
+            e_acc += w * eta[jj, ii]
+            u_acc += w * qx[jj, ii] / h
+            v_acc += w * qy[jj, ii] / h
     bed = z_acc / z_w if z_w > 0.0 else 0.0
     if wsum > 0.0:
         return e_acc / wsum, bed, u_acc / wsum, v_acc / wsum, wsum
