@@ -77,7 +77,7 @@ def print_report(r: BenchmarkResult) -> None:
     print(f"  machine         {platform.processor() or platform.machine()}, "
           f"{r.threads} numba threads")
     print("  per step        " + ", ".join(f"{1e3 * s:.1f}" for s in r.seconds_per_step)
-          + " ms (median of "
-          f"{r.steps} steps per repeat)")
+          + " ms (mean of "
+          f"{r.steps} steps per repeat; the throughput below is their median)")
     print(f"  throughput      {r.median_updates_per_second / 1e6:.1f} M cell updates/s (median)")
     print(f"  peak memory     {r.peak_memory_mib:.0f} MiB (resident)")
