@@ -373,32 +373,38 @@ def predict_row(j, i_lo, i_hi, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limit
 
 # --------------------------------------------------------------------------- faces
 @njit(**HOT)
-def _x_face(j, i, P, z, kind, g, tangential, viscosity, dx):
-    """Flux through the x face west of cell ``i`` in row ``j`` (between ``i-1`` and ``i``),
-    for any kinds of the two cells; ``P`` holds the row's predicted state.
+def _face(ka, kb, kaa, kbb, za, zb, zaa, zbb, PL, l, PR, r, sh, sz, sn, st, g, tangential,
+          viscosity, d):
+    """Flux through one face between cells ``a`` (left) and ``b`` (right), for any kinds of
+    the two cells, in the face's normal/tangential frame.
 
-    Returns ``(f0, f1, f2, eta_ls, eta_rs, z_f, wall_force_per_rho, outflow_sign)`` where
-    ``wall_force_per_rho`` (m^3/s^2) is the signed x force on a wall (divided by the water
-    density) and ``outflow_sign`` is +1 / -1 when this is an open-boundary face whose fluid
-    side is on the left / right (0 otherwise).
+    ``ka, kb`` are the kinds and ``za, zb`` the centre beds of the two cells, ``kaa, kbb`` and
+    ``zaa, zbb`` those of the next cells outwards (left of ``a``, right of ``b``; used by an
+    open side).  ``PL[.][l]`` and ``PR[.][r]`` are the predicted states of ``a`` and ``b``;
+    ``sh, sz, sn, st`` the ``P_*`` rows of their half slopes of h, z, and of the normal and
+    tangential velocity across the face; ``d`` is the cell size across the face.
+
+    Returns ``(f0, f_normal, f_tangential, eta_ls, eta_rs, z_f, wall_force_per_rho,
+    outflow_sign)`` where ``wall_force_per_rho`` (m^3/s^2) is the signed normal force on a
+    wall (divided by the water density) and ``outflow_sign`` is +1 / -1 when this is an
+    open-boundary face whose fluid side is on the left / right (0 otherwise).
     """
-    a = i - 1
-    ka = kind[j, a]
-    kb = kind[j, i]
-    h_l = max(0.0, P[P_H][a] + P[P_SXH][a])
-    z_l = z[j, a] + P[P_SXZ][a]
-    u_l = P[P_U][a] + P[P_SXU][a]
-    v_l = P[P_V][a] + P[P_SXV][a]
-    h_r = max(0.0, P[P_H][i] - P[P_SXH][i])
-    z_r = z[j, i] - P[P_SXZ][i]
-    u_r = P[P_U][i] - P[P_SXU][i]
-    v_r = P[P_V][i] - P[P_SXV][i]
+    vn = P_U if sn == P_SXU else P_V
+    vt = P_V if sn == P_SXU else P_U
+    h_l = max(0.0, PL[P_H][l] + PL[sh][l])
+    z_l = za + PL[sz][l]
+    u_l = PL[vn][l] + PL[sn][l]
+    v_l = PL[vt][l] + PL[st][l]
+    h_r = max(0.0, PR[P_H][r] - PR[sh][r])
+    z_r = zb - PR[sz][r]
+    u_r = PR[vn][r] - PR[sn][r]
+    v_r = PR[vt][r] - PR[st][r]
     if ka == FLUID and kb == FLUID:
         f0, f1, f2, el, er, zf = hll_face_flux(h_l, h_l + z_l, u_l, v_l, z_l,
                                                h_r, h_r + z_r, u_r, v_r, z_r, g, tangential)
-        hf = 0.5 * (P[P_H][a] + P[P_H][i])
-        f1 -= viscosity * hf * (P[P_U][i] - P[P_U][a]) / dx
-        f2 -= viscosity * hf * (P[P_V][i] - P[P_V][a]) / dx
+        hf = 0.5 * (PL[P_H][l] + PR[P_H][r])
+        f1 -= viscosity * hf * (PR[vn][r] - PL[vn][l]) / d
+        f2 -= viscosity * hf * (PR[vt][r] - PL[vt][l]) / d
         return f0, f1, f2, el, er, zf, 0.0, 0.0
     if ka == FLUID:
         e_l = h_l + z_l
@@ -406,8 +412,8 @@ def _x_face(j, i, P, z, kind, g, tangential, viscosity, dx):
             fm = wall_momentum_flux(h_l, u_l, g)
             return 0.0, fm - 0.5 * g * z_l * z_l, 0.0, e_l, e_l, z_l, fm, 0.0
         if kb == TRANSMISSIVE:
-            if u_l > 0.0 and kind[j, a - 1] == FLUID:
-                z_l = _outflow_bed(z[j, a], z[j, a - 1])
+            if u_l > 0.0 and kaa == FLUID:
+                z_l = _outflow_bed(za, zaa)
                 e_l = h_l + z_l
             p = 0.5 * g * (e_l * e_l - 2.0 * e_l * z_l)
             q = h_l * u_l
@@ -415,7 +421,7 @@ def _x_face(j, i, P, z, kind, g, tangential, viscosity, dx):
         f0, f1, f2, el, er, zf = hll_face_flux(h_l, e_l, u_l, v_l, z_l,
                                                h_r, h_r + z_r, u_r, v_r, z_r, g, tangential)
         if kb == INFLOW:
-            f0 = P[P_H][i] * P[P_U][i]
+            f0 = PR[P_H][r] * PR[vn][r]
         return f0, f1, f2, el, er, zf, 0.0, 1.0
     if kb == FLUID:
         e_r = h_r + z_r
@@ -423,8 +429,8 @@ def _x_face(j, i, P, z, kind, g, tangential, viscosity, dx):
             fm = wall_momentum_flux(h_r, -u_r, g)
             return 0.0, fm - 0.5 * g * z_r * z_r, 0.0, e_r, e_r, z_r, -fm, 0.0
         if ka == TRANSMISSIVE:
-            if u_r < 0.0 and kind[j, i + 1] == FLUID:
-                z_r = _outflow_bed(z[j, i], z[j, i + 1])
+            if u_r < 0.0 and kbb == FLUID:
+                z_r = _outflow_bed(zb, zbb)
                 e_r = h_r + z_r
             p = 0.5 * g * (e_r * e_r - 2.0 * e_r * z_r)
             q = h_r * u_r
@@ -432,72 +438,35 @@ def _x_face(j, i, P, z, kind, g, tangential, viscosity, dx):
         f0, f1, f2, el, er, zf = hll_face_flux(h_l, h_l + z_l, u_l, v_l, z_l,
                                                h_r, e_r, u_r, v_r, z_r, g, tangential)
         if ka == INFLOW:
-            f0 = P[P_H][a] * P[P_U][a]
+            f0 = PL[P_H][l] * PL[vn][l]
         return f0, f1, f2, el, er, zf, 0.0, -1.0
     return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
 
 
-@njit(**HOT)
+@njit(**INLINE)
+def _x_face(j, i, P, z, kind, g, tangential, viscosity, dx):
+    """Flux through the x face west of cell ``i`` in row ``j`` (between ``i-1`` and ``i``);
+    ``P`` holds the row's predicted state.  Returns :func:`_face`'s tuple, with the momentum
+    fluxes in x and y."""
+    a = i - 1
+    b = min(i + 1, kind.shape[1] - 1)  # only read when cell i is fluid, i.e. i <= nx
+    return _face(kind[j, a], kind[j, i], kind[j, a - 1], kind[j, b], z[j, a], z[j, i],
+                 z[j, a - 1], z[j, b], P, a, P, i, P_SXH, P_SXZ, P_SXU, P_SXV, g, tangential,
+                 viscosity, dx)
+
+
+@njit(**INLINE)
 def _y_face(j, i, Ps, Pn, z, kind, g, tangential, viscosity, dy):
-    """Flux through the y face south of cell ``(j, i)``; see :func:`_x_face`.  ``Ps`` and
-    ``Pn`` hold the predicted states of rows ``j-1`` and ``j``.
-
-    Returns ``(g0, g1, g2, eta_ss, eta_ns, z_f, wall_force_per_rho, outflow_sign)`` with
-    ``g1`` the x-momentum and ``g2`` the y-momentum flux.
-    """
+    """Flux through the y face south of cell ``(j, i)``; ``Ps`` and ``Pn`` hold the predicted
+    states of rows ``j-1`` and ``j``.  Returns ``(g0, g1, g2, eta_ss, eta_ns, z_f,
+    wall_force_per_rho, outflow_sign)`` with ``g1`` the x-momentum and ``g2`` the y-momentum
+    flux."""
     a = j - 1
-    ka = kind[a, i]
-    kb = kind[j, i]
-    h_l = max(0.0, Ps[P_H][i] + Ps[P_SYH][i])
-    z_l = z[a, i] + Ps[P_SYZ][i]
-    u_l = Ps[P_U][i] + Ps[P_SYU][i]
-    v_l = Ps[P_V][i] + Ps[P_SYV][i]
-    h_r = max(0.0, Pn[P_H][i] - Pn[P_SYH][i])
-    z_r = z[j, i] - Pn[P_SYZ][i]
-    u_r = Pn[P_U][i] - Pn[P_SYU][i]
-    v_r = Pn[P_V][i] - Pn[P_SYV][i]
-    if ka == FLUID and kb == FLUID:
-        f0, f2, f1, el, er, zf = hll_face_flux(h_l, h_l + z_l, v_l, u_l, z_l,
-                                               h_r, h_r + z_r, v_r, u_r, z_r, g, tangential)
-        hf = 0.5 * (Ps[P_H][i] + Pn[P_H][i])
-        f1 -= viscosity * hf * (Pn[P_U][i] - Ps[P_U][i]) / dy
-        f2 -= viscosity * hf * (Pn[P_V][i] - Ps[P_V][i]) / dy
-        return f0, f1, f2, el, er, zf, 0.0, 0.0
-    if ka == FLUID:
-        e_l = h_l + z_l
-        if kb == SOLID:
-            fm = wall_momentum_flux(h_l, v_l, g)
-            return 0.0, 0.0, fm - 0.5 * g * z_l * z_l, e_l, e_l, z_l, fm, 0.0
-        if kb == TRANSMISSIVE:
-            if v_l > 0.0 and kind[a - 1, i] == FLUID:
-                z_l = _outflow_bed(z[a, i], z[a - 1, i])
-                e_l = h_l + z_l
-            p = 0.5 * g * (e_l * e_l - 2.0 * e_l * z_l)
-            q = h_l * v_l
-            return q, v_l * h_l * u_l, v_l * q + p, e_l, e_l, z_l, 0.0, 1.0
-        f0, f2, f1, el, er, zf = hll_face_flux(h_l, e_l, v_l, u_l, z_l,
-                                               h_r, h_r + z_r, v_r, u_r, z_r, g, tangential)
-        if kb == INFLOW:
-            f0 = Pn[P_H][i] * Pn[P_V][i]
-        return f0, f1, f2, el, er, zf, 0.0, 1.0
-    if kb == FLUID:
-        e_r = h_r + z_r
-        if ka == SOLID:
-            fm = wall_momentum_flux(h_r, -v_r, g)
-            return 0.0, 0.0, fm - 0.5 * g * z_r * z_r, e_r, e_r, z_r, -fm, 0.0
-        if ka == TRANSMISSIVE:
-            if v_r < 0.0 and kind[j + 1, i] == FLUID:
-                z_r = _outflow_bed(z[j, i], z[j + 1, i])
-                e_r = h_r + z_r
-            p = 0.5 * g * (e_r * e_r - 2.0 * e_r * z_r)
-            q = h_r * v_r
-            return q, v_r * h_r * u_r, v_r * q + p, e_r, e_r, z_r, 0.0, -1.0
-        f0, f2, f1, el, er, zf = hll_face_flux(h_l, h_l + z_l, v_l, u_l, z_l,
-                                               h_r, e_r, v_r, u_r, z_r, g, tangential)
-        if ka == INFLOW:
-            f0 = Ps[P_H][i] * Ps[P_V][i]
-        return f0, f1, f2, el, er, zf, 0.0, -1.0
-    return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    b = min(j + 1, kind.shape[0] - 1)  # only read when cell j is fluid, i.e. j <= ny
+    f0, fn, ft, es, en, zf, fw, osign = _face(
+        kind[a, i], kind[j, i], kind[a - 1, i], kind[b, i], z[a, i], z[j, i], z[a - 1, i],
+        z[b, i], Ps, i, Pn, i, P_SYH, P_SYZ, P_SYV, P_SYU, g, tangential, viscosity, dy)
+    return f0, ft, fn, es, en, zf, fw, osign
 
 
 @njit(**INLINE)
