@@ -40,9 +40,12 @@ of the wetted log (side rectangle and circular end segment,
 exact solution of ``m dw/dt = k |r| r`` (``r = beta u - w``):
 ``F_eff = F(w) / (1 + k |r| dt / m)`` with ``k |r| = (dF/dw) / 2`` summed over the strips;
 this is exact for the quadratic law, unconditionally stable for light bodies in fast flows,
-and never makes a body overtake the flow.  The yaw part is treated the same way with the
-moment of inertia.  The force returned is the one the DEM applies, so the counter-force given
-to the flow balances the bodies' momentum gain exactly.
+and never makes a body overtake the flow.  In two-way coupling the water under the body
+(exchange mass ``M``, :func:`flotsim.coupling.spreading.footprint_water`) is decelerated by
+the same force, so ``1 / m`` becomes ``1 / m + 1 / M``: the exact solution of the two masses
+relaxing towards each other, which can never reverse their relative velocity however little
+water there is.  The yaw part is treated the same way with the moment of inertia.  The
+force is then bounded as a whole by :func:`flotsim.coupling.exchange.limit_exchange`.
 """
 
 from __future__ import annotations
@@ -202,7 +205,7 @@ def _hydrostatic(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
 @njit(**COMPILE)
 def _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
                 shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
-                active, n_pts, rho, g, beta, c_dyn, dt,
+                active, inv_water, n_pts, rho, g, beta, c_dyn, dt,
                 force, torque, dynamic, bed_load, grounded, immersion, depth):
     """Fluid force, torque, bed load and grounding of body ``i`` (see the module docstring)."""
     force[i, 0] = 0.0
@@ -297,7 +300,9 @@ def _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
             slope = 2.0 * fac * s * abs(q)
             gain += slope
             gain_rot += slope * lever * lever
-    a_t = 1.0 / (1.0 + 0.5 * gain * dt / mass[i])
+    # two bodies relax towards each other: the body (mass m) and, in two-way coupling, the
+    # water it exchanges momentum with (inv_water = 1 / M, 0 in one-way coupling)
+    a_t = 1.0 / (1.0 + 0.5 * gain * dt * (1.0 / mass[i] + inv_water[i]))
     a_r = 1.0 / (1.0 + 0.5 * gain_rot * dt / inertia[i])
     dyn_x = a_t * pd * ex
     dyn_y = a_t * pd * ey
@@ -315,20 +320,20 @@ def _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
 @njit(**COMPILE)
 def force_kernel_serial(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
                         shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
-                        active, n_pts, rho, g, beta, c_dyn, dt,
+                        active, inv_water, n_pts, rho, g, beta, c_dyn, dt,
                         force, torque, dynamic, bed_load, grounded, immersion, depth):
     """:func:`force_kernel` in one thread (faster for a few bodies)."""
     for i in range(x.shape[0]):
         _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
                     shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
-                    active, n_pts, rho, g, beta, c_dyn, dt,
+                    active, inv_water, n_pts, rho, g, beta, c_dyn, dt,
                     force, torque, dynamic, bed_load, grounded, immersion, depth)
 
 
 @njit(parallel=True, **COMPILE)
 def force_kernel(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
                  shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
-                 active, n_pts, rho, g, beta, c_dyn, dt,
+                 active, inv_water, n_pts, rho, g, beta, c_dyn, dt,
                  force, torque, dynamic, bed_load, grounded, immersion, depth):
     """Fluid force and torque on every active body for a flow step ``dt`` (see module doc).
 
@@ -345,6 +350,9 @@ def force_kernel(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
         Dry depth (m).
     shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft, active :
         Body arrays (:class:`flotsim.dem.BodyState`), shape (n,) or (n, 3).
+    inv_water : ndarray, shape (n,)
+        Inverse exchange mass 1 / M (1/kg) of the water under each body
+        (:func:`flotsim.coupling.spreading.footprint_water`); 0 in one-way coupling.
     n_pts : int
         Sample points per face.
     rho, g : float
@@ -367,7 +375,7 @@ def force_kernel(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
     for i in prange(x.shape[0]):
         _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
                     shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
-                    active, n_pts, rho, g, beta, c_dyn, dt,
+                    active, inv_water, n_pts, rho, g, beta, c_dyn, dt,
                     force, torque, dynamic, bed_load, grounded, immersion, depth)
 
 
@@ -384,8 +392,8 @@ def body_height(state: BodyState) -> NDArray[np.float64]:
 
 
 def fluid_forces(state: BodyState, flow: FlowArrays, *, water_density: float, gravity: float,
-                 beta: float, dynamic_coefficient: float, dt: float, samples: int
-                 ) -> FluidForces:
+                 beta: float, dynamic_coefficient: float, dt: float, samples: int,
+                 inv_water_mass: NDArray[np.float64] | None = None) -> FluidForces:
     """Fluid forces and bed loads of all bodies for a flow step of ``dt`` seconds.
 
     Parameters
@@ -405,6 +413,10 @@ def fluid_forces(state: BodyState, flow: FlowArrays, *, water_density: float, gr
         the instantaneous force).
     samples : int
         Points per face (``debris_model.face_samples``).
+    inv_water_mass : ndarray, shape (n,), optional
+        1 / M (1/kg) of the water each body exchanges momentum with (two-way coupling): the
+        step factor of the dynamic force then relaxes body and water towards each other.
+        Omitted: 0 (the flow is not changed by the bodies).
 
     Returns
     -------
@@ -418,12 +430,14 @@ def fluid_forces(state: BodyState, flow: FlowArrays, *, water_density: float, gr
     grounded = np.empty(n, dtype=np.bool_)
     immersion = np.empty(n)
     depth = np.empty(n)
+    inv_water = np.zeros(n) if inv_water_mass is None else inv_water_mass
     kernel = force_kernel if n >= PARALLEL_BODIES else force_kernel_serial
     kernel(flow.eta, flow.z, flow.qx, flow.qy, flow.kind, flow.x0, flow.y0, flow.dx,
            flow.dy, flow.nx, flow.ny, flow.one_dimensional, flow.dry_depth,
            state.shape, state.dims, state.x, state.y, state.heading, state.u, state.v,
            state.omega, state.mass, state.inertia, state.density, state.draft,
-           state.active, int(samples), float(water_density), float(gravity), float(beta),
+           state.active, inv_water, int(samples), float(water_density), float(gravity),
+           float(beta),
            float(dynamic_coefficient), float(dt),
            force, torque, dynamic, load, grounded, immersion, depth)
     return FluidForces(force=force, torque=torque, bed_load=load, grounded=grounded,

@@ -30,10 +30,17 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from flotsim.coupling.exchange import limit_exchange
 from flotsim.coupling.forces import FluidForces, body_height, fluid_forces
 from flotsim.coupling.guard import contacts_possible, travel_bound
 from flotsim.coupling.sampling import flow_arrays
-from flotsim.coupling.spreading import clear_sources, footprint_counts, spread_counter_forces
+from flotsim.coupling.spreading import (
+    clear_sources,
+    drying_shares,
+    footprint_counts,
+    footprint_water,
+    spread_counter_forces,
+)
 from flotsim.dem import (
     SHAPE_NAMES,
     BodyState,
@@ -58,6 +65,12 @@ __all__ = ["CoupledModel", "CouplingParams", "build_coupled_model", "walls_of"]
 
 DEBRIS_HEADER = ["time", "body", "x", "y", "heading", "u", "v", "omega", "draft", "grounded"]
 IMPACT_HEADER = ["time", "body", "target", "normal_force", "impulse"]
+
+#: terms of the run's momentum ledger (:meth:`CoupledModel.momentum_ledger`)
+LEDGER_TERMS = ("fluid_impulse_on_bodies", "impulse_received_by_flow", "body_momentum_change",
+                "fluid_impulse_on_remaining_bodies", "obstacle_contact_impulse_on_bodies",
+                "bed_friction_impulse_on_bodies", "momentum_carried_out_by_exits",
+                "exchange_limited_impulse", "drying_cell_impulse")
 
 
 @dataclass(frozen=True, slots=True)
@@ -173,8 +186,14 @@ class CoupledModel:
         self._reach = np.ascontiguousarray(bodies.half_length + bodies.radius)
         self._counts = footprint_counts(bodies.shape, bodies.dims,
                                         np.ones(bodies.n, dtype=np.bool_), self._cell, 16)
-        self._touched = np.zeros(4 * int(np.sum(self._counts[:, 0] * self._counts[:, 1])) + 1,
-                                 dtype=np.int64)
+        capacity = 4 * int(np.sum(self._counts[:, 0] * self._counts[:, 1])) + 1
+        self._touched = np.zeros(capacity, dtype=np.int64)
+        self._share = np.zeros(capacity)
+        self._start = np.zeros(bodies.n + 1, dtype=np.int64)
+        self._water = np.zeros((bodies.n, 3))
+        self._cell_weight = np.zeros(self._fa.eta.size)
+        self._lost_share = np.zeros(bodies.n)
+        self._removed = np.zeros(2)
         self._n_touched = 0
         if self.one_dimensional:
             bodies.v[:] = 0.0
@@ -183,10 +202,11 @@ class CoupledModel:
         # diagnostics
         self.last_forces: FluidForces | None = None
         self.last_report: StepReport | None = None
-        self.impulse_to_flow = np.zeros(2)  # N s, last step
+        self.impulse_to_flow = np.zeros(2)  # N s, last step (received by the flow)
         self.impulse_to_bodies = np.zeros(2)  # N s, last step (fluid part)
-        self.total_impulse_to_flow = np.zeros(2)
-        self.unbalanced_impulse = np.zeros(2)  # N s that found no wet cell (two-way)
+        #: the momentum ledger of the run, N s (see :meth:`momentum_ledger`)
+        self.ledger = {key: np.zeros(2) for key in LEDGER_TERMS}
+        self.limited_body_steps = 0
         self.exits: list[ExitRecord] = []
         self.pending_impacts: list[ImpactEvent] = []
         self.n_impacts = 0
@@ -232,33 +252,43 @@ class CoupledModel:
                 dt = min(dt, self.params.body_courant * self._cell / speed)
         return dt
 
-    def fluid_forces(self, dt: float) -> FluidForces:
-        """Fluid forces on the bodies from the current state, for a step of ``dt`` s."""
+    def fluid_forces(self, dt: float,
+                     inv_water_mass: NDArray[np.float64] | None = None) -> FluidForces:
+        """Fluid forces on the bodies from the current state, for a step of ``dt`` s (before
+        the bound of :mod:`flotsim.coupling.exchange`; ``inv_water_mass`` as in
+        :func:`flotsim.coupling.forces.fluid_forces`)."""
         p = self.flow.parameters
         return fluid_forces(self.bodies, self._fa, water_density=p.water_density,
                             gravity=p.gravity, beta=self.params.beta,
                             dynamic_coefficient=self.params.dynamic_coefficient, dt=dt,
-                            samples=self.params.face_samples)
+                            samples=self.params.face_samples, inv_water_mass=inv_water_mass)
 
-    def _write_sources(self, force: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Replace the momentum source by the counter-forces; returns the force (N) spread."""
+    def _footprint_water(self) -> None:
+        """Entries, shares, exchange mass and mean velocity of the water under each body."""
+        fa = self._fa
+        b = self.bodies
+        footprint_water(fa.eta, fa.z, fa.qx, fa.qy, fa.kind, fa.x0, fa.y0, fa.dx, fa.dy,
+                        fa.nx, fa.ny, fa.one_dimensional, self._h_wet, b.shape, b.dims, b.x,
+                        b.y, b.heading, b.active, self._counts,
+                        self.flow.parameters.water_density, self._touched, self._share,
+                        self._start, self._water, self._cell_weight)
+
+    def _clear_sources(self) -> None:
+        """Zero the momentum source where the previous step wrote it."""
         fa = self._fa
         clear_sources(fa.source_x, fa.source_y, self._touched, self._n_touched)
         self._n_touched = 0
+
+    def _write_sources(self, force: NDArray[np.float64]) -> None:
+        """Write the counter-forces of ``force`` (N, shape (n, 2)) as the momentum source."""
+        fa = self._fa
         if not self.params.two_way:
-            return np.zeros(2)
+            return
         b = self.bodies
-        n_t, lost_x, lost_y = spread_counter_forces(
-            fa.eta, fa.z, fa.kind, fa.x0, fa.y0, fa.dx, fa.dy, fa.nx, fa.ny,
-            fa.one_dimensional, self._h_wet, b.shape, b.dims, b.x, b.y, b.heading, b.active,
-            force, self._counts, self.flow.parameters.water_density, fa.source_x, fa.source_y,
-            self._touched)
-        self._n_touched = int(n_t)
-        total = force[b.active].sum(axis=0)
-        lost = np.array([lost_x, lost_y])
-        if self.one_dimensional:
-            total[1] = 0.0
-        return total - lost
+        spread_counter_forces(force, b.active, fa.one_dimensional, self._touched, self._share,
+                              self._start, self.flow.parameters.water_density,
+                              fa.dx * fa.dy, fa.source_x, fa.source_y)
+        self._n_touched = int(self._start[-1])
 
     def _dem_params_for(self, forces: FluidForces, dt: float) -> DemParams:
         if not self.params.adaptive_substeps:
@@ -282,16 +312,34 @@ class CoupledModel:
             The flow step's figures.
         """
         b = self.bodies
+        two_way = self.params.two_way
         clock = time.perf_counter
         t0 = clock()
-        forces = self.fluid_forces(dt)
+        self._clear_sources()  # before the entries of this step overwrite the last ones
+        self._footprint_water()
+        water_mass = self._water[:, 0]
+        inv_water = (np.divide(1.0, water_mass, out=np.zeros(b.n), where=water_mass > 0.0)
+                     if two_way else None)
+        forces = self.fluid_forces(dt, inv_water)
+        limited = limit_exchange(forces.force, forces.torque, b.mass, b.u, b.v, self._water,
+                                 b.active, dt, self.one_dimensional, two_way, self._removed)
         self.last_forces = forces
         t1 = clock()
-        spread = self._write_sources(forces.force)
+        self._write_sources(forces.force)
         t2 = clock()
         stats = self.flow.time_step(dt)
         t3 = clock()
+        dried = np.zeros(2)
+        if two_way:
+            fa = self._fa
+            drying_shares(fa.eta, fa.z, fa.dry_depth, b.active, self._touched, self._share,
+                          self._start, self._lost_share)
+            if np.any(self._lost_share > 0.0):
+                cut = forces.force * self._lost_share[:, None]
+                dried = cut[b.active].sum(axis=0) * dt
+                forces.force -= cut
         was_active = b.active.copy()
+        p_before = self._body_momenta()
         params = self._dem_params_for(forces, dt)
         report = advance(b, params, forces.force, forces.torque, forces.bed_load, dt,
                          self.walls, self.structures, one_dimensional=self.one_dimensional)
@@ -303,14 +351,7 @@ class CoupledModel:
         ph["flow"] += t3 - t2
         ph["dem"] += t4 - t3
         self.last_report = report
-        gained = forces.force[was_active].sum(axis=0) * dt
-        if self.one_dimensional:
-            gained[1] = 0.0
-        self.impulse_to_bodies = gained
-        self.impulse_to_flow = -spread * dt
-        self.total_impulse_to_flow += self.impulse_to_flow
-        if self.params.two_way:
-            self.unbalanced_impulse += gained + self.impulse_to_flow
+        self._book(forces, was_active, p_before, report, dt, dried, limited)
         self.exits.extend(report.exits)
         self.pending_impacts.extend(report.impacts)
         self.n_impacts += len(report.impacts)
@@ -320,6 +361,77 @@ class CoupledModel:
         if params is self.dem_params:
             self.contact_steps += 1
         return stats
+
+    def _body_momenta(self) -> NDArray[np.float64]:
+        """Momentum of every body (kg m/s), shape (n, 2) (y part 0 in 1D)."""
+        b = self.bodies
+        p = np.stack([b.mass * b.u, b.mass * b.v], axis=1)
+        if self.one_dimensional:
+            p[:, 1] = 0.0
+        return p
+
+    def _book(self, forces: FluidForces, was_active: NDArray[np.bool_],
+              p_before: NDArray[np.float64], report: StepReport, dt: float,
+              dried: NDArray[np.float64], limited: int) -> None:
+        """Enter one step into the momentum ledger (N s; see :meth:`momentum_ledger`)."""
+        impulse = forces.force * dt
+        if self.one_dimensional:
+            impulse[:, 1] = 0.0
+        fluid = impulse[was_active].sum(axis=0)
+        received = -fluid if self.params.two_way else np.zeros(2)
+        staying = was_active & self.bodies.active
+        leaving = was_active & ~self.bodies.active
+        obstacles = -(report.wall_force[:, 1:3].sum(axis=0)
+                      + report.structure_force[:, 1:3].sum(axis=0)) * dt
+        if self.one_dimensional:
+            obstacles[1] = 0.0
+        change = (self._body_momenta()[staying] - p_before[staying]).sum(axis=0)
+        fluid_staying = impulse[staying].sum(axis=0)
+        self.impulse_to_bodies = fluid
+        self.impulse_to_flow = received
+        led = self.ledger
+        led["fluid_impulse_on_bodies"] += fluid
+        led["impulse_received_by_flow"] += received
+        led["body_momentum_change"] += change
+        led["fluid_impulse_on_remaining_bodies"] += fluid_staying
+        led["obstacle_contact_impulse_on_bodies"] += obstacles
+        led["bed_friction_impulse_on_bodies"] += change - fluid_staying - obstacles
+        led["momentum_carried_out_by_exits"] += (p_before[leaving].sum(axis=0)
+                                                 + impulse[leaving].sum(axis=0))
+        led["exchange_limited_impulse"] += self._removed
+        led["drying_cell_impulse"] += dried
+        self.limited_body_steps += int(limited)
+
+    def momentum_ledger(self) -> dict[str, Any]:
+        """The run's momentum ledger of the exchange and of the bodies (N s, [x, y]).
+
+        Two balances close it:
+
+        * **exchange**: ``impulse_received_by_flow = -fluid_impulse_on_bodies`` in two-way
+          coupling (0 in one-way); ``exchange_residual`` is their sum, and
+          ``relative_exchange_residual`` that over the exchanged impulse (round-off);
+        * **bodies**: ``body_momentum_change`` (of the bodies still in the domain after each
+          step) ``= fluid_impulse_on_remaining_bodies + obstacle_contact_impulse_on_bodies +
+          bed_friction_impulse_on_bodies``.  The bed friction of grounded bodies is the one
+          external force on the bodies that is not a contact, so it is what remains; body-body
+          contacts cancel in pairs.  ``momentum_carried_out_by_exits``: momentum of bodies
+          leaving through open sides (at the start of their last step plus its fluid impulse).
+
+        Also reported: ``exchange_limited_impulse``, the fluid impulse taken off the bodies by
+        the bound of :mod:`flotsim.coupling.exchange` (with ``exchange_limited_body_steps``,
+        how often it acted); ``drying_cell_impulse``, the part of the counter-force that fell
+        on cells which dried out within the step and was therefore taken off the bodies too.
+        """
+        led = {k: v.tolist() for k, v in self.ledger.items()}
+        fluid = self.ledger["fluid_impulse_on_bodies"]
+        residual = fluid + self.ledger["impulse_received_by_flow"]
+        scale = float(np.abs(fluid).sum())
+        led["exchange_residual"] = residual.tolist() if self.params.two_way else [0.0, 0.0]
+        led["relative_exchange_residual"] = (
+            float(np.abs(residual).sum()) / scale if self.params.two_way and scale > 0
+            else 0.0)
+        led["exchange_limited_body_steps"] = self.limited_body_steps
+        return led
 
     # ------------------------------------------------------------------ outputs
     def diagnostics(self) -> FluidForces:
@@ -372,7 +484,7 @@ class CoupledModel:
     def summary(self) -> dict[str, Any]:
         """Figures of the bodies for ``summary.json``."""
         b = self.bodies
-        scale = float(np.abs(self.total_impulse_to_flow).sum())
+        ledger = self.momentum_ledger()
         return {
             "bodies": b.n,
             "bodies_in_domain": int(b.active.sum()),
@@ -385,10 +497,10 @@ class CoupledModel:
             "dem_max_substeps_per_step": self.max_substeps,
             "debris_two_way": self.params.two_way,
             "debris_force_model": self.params.force_model,
-            "debris_impulse_to_flow": self.total_impulse_to_flow.tolist(),
-            "debris_unbalanced_impulse": self.unbalanced_impulse.tolist(),
-            "debris_relative_momentum_imbalance": (
-                float(np.abs(self.unbalanced_impulse).sum()) / scale if scale > 0 else 0.0),
+            "debris_impulse_to_flow": ledger["impulse_received_by_flow"],
+            "debris_unbalanced_impulse": ledger["exchange_residual"],
+            "debris_relative_momentum_imbalance": ledger["relative_exchange_residual"],
+            "debris_momentum_ledger": ledger,
             "debris_phase_seconds": dict(self.phase_seconds),
         }
 

@@ -1,20 +1,23 @@
 """The counter-force of the bodies on the flow: the momentum source S_p of Eq. (7).
 
 Each body's fluid force ``F`` (N) is given back to the flow, with the opposite sign, as the
-per-cell momentum source ``S_p = -F w_c / (W rho A)`` (m^2/s^2) on the cells under its plan-view
-footprint: the footprint (circle or rectangle) is sampled by a regular grid of points about a
-cell apart, each point shares its weight among the surrounding cell centres bilinearly
-(cloud-in-cell; linearly along x in 1D), and only *wet fluid* cells (depth above ``h_wet``, not
-a structure) receive any.  ``W`` is the total weight received, so the weights ``w_c / W`` sum to
-one and the momentum the flow gains over a step,
-``rho sum_c S_p,c A dt = -F dt`` (``A = dx dy``; in 1D ``dy`` is the flume width), is exactly
-what the bodies lose, to round-off.  The shallow-water corrector adds ``dt S_p`` to ``h u`` of
-every wet fluid cell (and zeroes the momentum of cells that dry out, hence ``h_wet`` well above
-the dry depth).
+per-cell momentum source ``S_p`` (m^2/s^2) on the wet cells under its plan-view footprint:
 
-A body whose footprint covers no wet cell while a force acts on it (possible only at a wet/dry
-front) gives its counter-force to nobody; that impulse is returned so the coupled model can
-report it.
+1. :func:`footprint_water` samples the footprint (circle or rectangle) by a regular grid of
+   points about a cell apart; each point shares a bilinear weight ``w_k`` among the
+   surrounding cell centres (cloud-in-cell; linearly along x in 1D), and only *wet fluid*
+   cells (depth above ``h_wet``, not a structure) take part.  Entry ``k`` takes the share
+   ``s_k = w_k h_c / sum w h`` of the force: in proportion to the water the cell holds, so
+   every cell under a body receives the same velocity increment, and a thin layer at a
+   wetting front is not driven harder than the deep water beside it.  The same pass gives the
+   body's *exchange mass* and the mean velocity of that water, which bound the exchange
+   (:mod:`flotsim.coupling.exchange`).
+2. :func:`spread_counter_forces` writes ``S_p = -F s_k / (rho A)``; the flow gains
+   ``rho A dt sum_k S_p = -F dt`` (``A = dx dy``; in 1D ``dy`` is the flume width).
+3. The shallow-water corrector adds ``dt S_p`` to ``h u`` of every cell still wet after the
+   update; :func:`drying_shares` finds the share that fell on cells that dried out in the
+   step, which the coupled model takes off the bodies' force, so the momentum the flow
+   receives equals what the bodies lose, to round-off.
 """
 
 from __future__ import annotations
@@ -30,7 +33,8 @@ from flotsim.dem.shapes import footprint_scalar as _footprint
 from flotsim.swe.kernels import FLUID
 from flotsim.swe.kernels import HOT as COMPILE
 
-__all__ = ["clear_sources", "footprint_counts", "spread_counter_forces"]
+__all__ = ["clear_sources", "drying_shares", "footprint_counts", "footprint_water",
+           "spread_counter_forces"]
 
 
 @njit(**COMPILE)
@@ -70,54 +74,71 @@ def _point(code, d0, length, width, a, b, na, nb, ch, sh, xc, yc):
 
 
 @njit(**COMPILE)
-def spread_counter_forces(eta, z, kind, x0, y0, dx, dy, nx, ny, one_d, h_wet,
-                          shape, dims, x, y, heading, active, force, counts, rho,
-                          source_x, source_y, touched):
-    """Add the counter-force of every body to the momentum source arrays.
+def footprint_water(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_wet,
+                    shape, dims, x, y, heading, active, counts, rho,
+                    touched, share, start, water, cell_weight):
+    """The water under every body's footprint: the cells, their shares, its mass and velocity.
+
+    The footprint is sampled by ``counts`` points per axis; each point spreads a bilinear
+    weight ``w_k`` over the surrounding cell centres, and the entries of *wet fluid* cells
+    (depth ``h_c > h_wet``, not a structure) are kept.  Entry ``k`` then takes the share
+    ``s_k = w_k h_c / sum_k' w_k' h_c'`` of the body's counter-force: proportional to the
+    water it holds, so every cell under a body gets the same velocity increment however thin
+    its layer (``sum_k s_k = 1``).
+
+    With ``W_c`` the summed weight of cell ``c``, an impulse ``J`` given this way changes the
+    velocity of cell ``c`` by ``J W_c / (rho A sum_c' W_c' h_c')``, at most ``J / M`` with the
+    *exchange mass*
+
+        ``M = rho A sum_c W_c h_c / max_c W_c``  (kg; ``A = dx dy``).
+
+    For a body inside one cell ``M`` is that cell's water; for a body covering many cells,
+    about the water under its footprint.  The mass-weighted mean velocity
+    ``U = sum_k w_k (h u)_c / sum_k w_k h_c`` is the flow velocity the body exchanges momentum
+    with (:func:`flotsim.coupling.exchange.limit_exchange`).
 
     Parameters
     ----------
-    eta, z, kind : ndarray, shape (ny + 2, nx + 2)
-        Padded level, bed (m, relative to the datum) and cell kinds.
+    eta, z, qx, qy, kind : ndarray, shape (ny + 2, nx + 2)
+        Padded level and bed (m, relative to the datum), unit discharges (m^2/s), cell kinds.
     x0, y0, dx, dy : float
         Grid origin and cell sizes (m); ``dy`` is the flume width in 1D.
     nx, ny : int
     one_d : bool
-        1D run: only ``source_x`` is written.
     h_wet : float
-        Depth (m) a cell needs to receive momentum.
+        Depth (m) a cell needs to take part.
     shape, dims, x, y, heading, active :
         Body arrays, shape (n,) or (n, 3).
-    force : ndarray, shape (n, 2)
-        Fluid force on each body (N); the flow receives its opposite.
     counts : ndarray of int64, shape (n, 2)
         Footprint sample points per axis (:func:`footprint_counts`).
     rho : float
         Water density (kg/m^3).
-    source_x, source_y : ndarray, shape (ny + 2, nx + 2)
-        Momentum sources (m^2/s^2), incremented in place.
     touched : ndarray of int64
-        Out: flat padded indices of the cells written (capacity >= 4 sum(counts[:,0]*counts[:,1])).
+        Out: flat padded cell index of each entry (capacity >= 4 sum(counts[:,0]*counts[:,1])).
+    share : ndarray
+        Out: share ``s_k`` of each entry (same capacity).
+    start : ndarray of int64, shape (n + 1,)
+        Out: the entries of body ``i`` are ``start[i] .. start[i + 1] - 1``.
+    water : ndarray, shape (n, 3)
+        Out: exchange mass ``M`` (kg; 0 when no wet cell is under the body) and mean velocity
+        ``U`` (m/s, x and y) of every body.
+    cell_weight : ndarray, shape ((ny + 2) (nx + 2),)
+        Work array of zeros (left zero).
 
     Returns
     -------
-    (n_touched, lost_x, lost_y) : (int, float, float)
-        Cells written, and the force (N) that found no wet cell.
+    int
+        Number of entries.
     """
     nx2 = nx + 2
     area = dx * dy
     n_t = 0
-    lost_x = 0.0
-    lost_y = 0.0
-    weight = np.empty(touched.shape[0])
-    sx_flat = source_x.ravel()
-    sy_flat = source_y.ravel()
     for i in range(shape.shape[0]):
+        start[i] = n_t
+        water[i, 0] = 0.0
+        water[i, 1] = 0.0
+        water[i, 2] = 0.0
         if not active[i]:
-            continue
-        fxi = force[i, 0]
-        fyi = 0.0 if one_d else force[i, 1]
-        if fxi == 0.0 and fyi == 0.0:
             continue
         code = shape[i]
         length, width = _footprint(code, dims[i, 0], dims[i, 1], dims[i, 2])
@@ -125,9 +146,6 @@ def spread_counter_forces(eta, z, kind, x0, y0, dx, dy, nx, ny, one_d, h_wet,
         nb = counts[i, 1]
         ch = math.cos(heading[i])
         sh = math.sin(heading[i])
-        # the wet fluid cells under the footprint and their weights, then the shares
-        start = n_t
-        total = 0.0
         for a in range(na):
             for b in range(nb):
                 px, py, inside = _point(code, dims[i, 0], length, width, a, b, na, nb,
@@ -147,22 +165,96 @@ def spread_counter_forces(eta, z, kind, x0, y0, dx, dy, nx, ny, one_d, h_wet,
                     ic = ii + 1
                     if kind[jj, ic] != FLUID or eta[jj, ic] - z[jj, ic] <= h_wet:
                         continue
-                    total += w
                     touched[n_t] = jj * nx2 + ic
-                    weight[n_t] = w
+                    share[n_t] = w
                     n_t += 1
-        if total <= 0.0:
-            lost_x += fxi
-            lost_y += fyi
-            n_t = start
+        # cell weights W_c, the water sum_k w_k h_k and momentum, then the shares
+        held = 0.0
+        mom_x = 0.0
+        mom_y = 0.0
+        w_max = 0.0
+        for k in range(start[i], n_t):
+            cell = touched[k]
+            jj = cell // nx2
+            ic = cell - jj * nx2
+            w = share[k]
+            held += w * (eta[jj, ic] - z[jj, ic])
+            mom_x += w * qx[jj, ic]
+            mom_y += w * qy[jj, ic]
+            cell_weight[cell] += w
+            w_max = max(w_max, cell_weight[cell])
+        for k in range(start[i], n_t):
+            cell_weight[touched[k]] = 0.0
+        if held <= 0.0:
+            n_t = start[i]
             continue
-        sx = -fxi / (total * rho * area)
-        sy = -fyi / (total * rho * area)
-        for k in range(start, n_t):
-            sx_flat[touched[k]] += sx * weight[k]
+        for k in range(start[i], n_t):
+            cell = touched[k]
+            jj = cell // nx2
+            ic = cell - jj * nx2
+            share[k] = share[k] * (eta[jj, ic] - z[jj, ic]) / held
+        water[i, 0] = rho * area * held / w_max
+        water[i, 1] = mom_x / held
+        water[i, 2] = 0.0 if one_d else mom_y / held
+    start[shape.shape[0]] = n_t
+    return n_t
+
+
+@njit(**COMPILE)
+def spread_counter_forces(force, active, one_d, touched, share, start, rho, area,
+                          source_x, source_y):
+    """Add the counter-force of every body to the momentum source arrays (Eq. 7).
+
+    Cell entry ``k`` of body ``i`` (:func:`footprint_water`) receives
+    ``S_p += -F_i s_k / (rho A)`` (m^2/s^2), so the flow gains ``-F_i dt`` over a step.
+
+    Parameters
+    ----------
+    force : ndarray, shape (n, 2)
+        Fluid force on each body (N); the flow receives its opposite.
+    active : ndarray of bool, shape (n,)
+    one_d : bool
+        1D run: only ``source_x`` is written.
+    touched, share, start :
+        The entries of :func:`footprint_water`.
+    rho, area : float
+        Water density (kg/m^3) and cell area (m^2; ``dx`` times the flume width in 1D).
+    source_x, source_y : ndarray, shape (ny + 2, nx + 2)
+        Momentum sources (m^2/s^2), incremented in place.
+    """
+    sx_flat = source_x.ravel()
+    sy_flat = source_y.ravel()
+    scale = 1.0 / (rho * area)
+    for i in range(force.shape[0]):
+        if not active[i]:
+            continue
+        fx = -force[i, 0] * scale
+        fy = -force[i, 1] * scale
+        for k in range(start[i], start[i + 1]):
+            sx_flat[touched[k]] += fx * share[k]
             if not one_d:
-                sy_flat[touched[k]] += sy * weight[k]
-    return n_t, lost_x, lost_y
+                sy_flat[touched[k]] += fy * share[k]
+
+
+@njit(**COMPILE)
+def drying_shares(eta, z, h_dry, active, touched, share, start, out):
+    """Share of each body's counter-force that fell on cells dry after the flow step, (n,).
+
+    The shallow-water corrector adds ``dt S_p`` only to cells still wet after the update
+    (depth above ``h_dry``, the same test); a cell that dried out in the step has no
+    momentum, so its part of the counter-force never reached the flow.  The coupled model
+    takes that part off the bodies' force too, so the two sides of the exchange stay equal.
+    """
+    ez = eta.ravel()
+    zz = z.ravel()
+    for i in range(start.shape[0] - 1):
+        lost = 0.0
+        if active[i]:
+            for k in range(start[i], start[i + 1]):
+                c = touched[k]
+                if not (ez[c] - zz[c] > h_dry):
+                    lost += share[k]
+        out[i] = lost
 
 
 @njit(**COMPILE)

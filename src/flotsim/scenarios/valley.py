@@ -1,0 +1,126 @@
+"""A field-scale stress case: a dam-break flood down a winding valley full of parked cars.
+
+Generated, so it needs no data: a 600 m x 400 m valley at +250 m with a 1 % slope, a V-shaped
+cross-section and a 1 m deep meandering channel; a reservoir over its first 150 m, walls on
+three sides and an open outlet on the east; cars (boxes) parked on dry ground across the
+valley, where the flood front picks them up.  Bodies are one to three cells long, they ground
+and refloat at the wetting front and sit in water shallower than their draft — the normal
+case at real sites, and the one that made the two-way coupling of earlier versions blow up.
+
+>>> from flotsim.scenarios.valley import ValleyFlood
+>>> model = ValleyFlood(cars=10, cell_size=4.0).build()   # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from flotsim.coupling.model import CoupledModel, CouplingParams
+from flotsim.dem import BodyState, DemParams
+from flotsim.grid import Grid
+from flotsim.swe.boundaries import Boundary
+from flotsim.swe.model import ShallowWaterModel, SWEParameters
+
+__all__ = ["ValleyFlood", "valley_bed"]
+
+
+def valley_bed(x: NDArray[np.float64], y: NDArray[np.float64], *, base: float = 250.0,
+               length: float = 600.0, slope: float = 0.01, side_slope: float = 0.04,
+               centre: float = 200.0, channel_depth: float = 1.0,
+               channel_width: float = 12.0) -> NDArray[np.float64]:
+    """Bed elevation (m) of the valley at points ``(x, y)`` (m), any matching shapes.
+
+    ``z = base + slope (length - x) + side_slope |y - y_c(x)|`` minus a channel of depth
+    ``channel_depth`` and width ``channel_width`` (cosine section) along the meandering
+    centre line ``y_c(x) = centre + 40 sin(2 pi x / 300)``.
+    """
+    yc = centre + 40.0 * np.sin(2.0 * math.pi * x / 300.0)
+    d = np.abs(y - centre)
+    z = base + slope * (length - x) + side_slope * d
+    off = np.abs(y - yc) / (0.5 * channel_width)
+    return z - channel_depth * np.where(off < 1.0, 0.5 * (1.0 + np.cos(math.pi * off)), 0.0)
+
+
+@dataclass(frozen=True)
+class ValleyFlood:
+    """The valley flood with parked cars (all lengths in m, densities in kg/m^3).
+
+    Parameters
+    ----------
+    cars : int
+        Number of cars, parked on a jittered lattice of ``ceil(sqrt(cars))`` columns across
+        the valley in ``x_range`` x ``y_range``.
+    cell_size : float
+        Grid cell (m).
+    densities : tuple of float
+        Car densities, assigned in turn (cars and containers: 150-700 kg/m^3).
+    seed : int
+        Seed of the position jitter and the headings.
+    two_way : bool
+        Give the counter-force back to the flow.
+    reservoir_level : float
+        Level (m) of the reservoir over ``x < 150 m``.
+    x_range, y_range : tuple of float
+        Parking area (m).
+    size : tuple of float
+        Box length, width, height (m).
+    heading_spread : float
+        Headings are uniform in +- this many degrees around 0 (+x, down the valley).
+    """
+
+    cars: int = 100
+    cell_size: float = 2.0
+    densities: tuple[float, ...] = (300.0,)
+    seed: int = 2026
+    two_way: bool = True
+    reservoir_level: float = 260.5
+    x_range: tuple[float, float] = (250.0, 315.0)
+    y_range: tuple[float, float] = (170.0, 210.0)
+    size: tuple[float, float, float] = (4.5, 1.8, 1.5)
+    heading_spread: float = 180.0
+    manning: float = 0.03
+
+    def flow(self) -> ShallowWaterModel:
+        """The flow model with the reservoir at rest and a dry valley below it."""
+        grid = Grid(0.0, 600.0, 0.0, 400.0, self.cell_size)
+        xc, yc = np.meshgrid(grid.x, grid.y)
+        bed = valley_bed(xc, yc)
+        flow = ShallowWaterModel(grid, bed, SWEParameters(manning=self.manning),
+                                 {"east": Boundary("open")})
+        level = np.where(xc < 150.0, self.reservoir_level, bed - 1.0)
+        flow.set_state(level)
+        return flow
+
+    def bodies(self) -> BodyState:
+        """The parked cars, on a lattice jittered by up to a quarter of its spacing."""
+        rng = np.random.default_rng(self.seed)
+        n = int(self.cars)
+        cols = max(1, int(math.ceil(math.sqrt(n))))
+        rows = max(1, int(math.ceil(n / cols)))
+        (xa, xb), (ya, yb) = self.x_range, self.y_range
+        sx = (xb - xa) / max(rows, 1)
+        sy = (yb - ya) / max(cols, 1)
+        length, width, height = self.size
+        out = []
+        for k in range(n):
+            r, c = divmod(k, cols)
+            x = xa + (r + 0.5) * sx + rng.uniform(-0.25, 0.25) * max(sx - length, 0.0)
+            y = ya + (c + 0.5) * sy + rng.uniform(-0.25, 0.25) * max(sy - width, 0.0)
+            heading = math.radians(rng.uniform(-self.heading_spread, self.heading_spread))
+            if sy < length + 0.5 or sx < length + 0.5:
+                heading = 0.0 if sx >= length + 0.5 else 0.5 * math.pi
+            out.append({"name": f"car{k:03d}", "shape": "box", "length": length,
+                        "width": width, "height": height,
+                        "density": self.densities[k % len(self.densities)],
+                        "x": x, "y": y, "heading": heading})
+        return BodyState.from_bodies(out)
+
+    def build(self) -> CoupledModel:
+        """The coupled model, ready to run (``flotsim.simulation.Simulation``)."""
+        flow = self.flow()
+        return CoupledModel(flow, self.bodies(), DemParams(),
+                            CouplingParams(two_way=self.two_way))

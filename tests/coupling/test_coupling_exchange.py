@@ -1,0 +1,151 @@
+"""The bounded momentum exchange (coupling/exchange.py) and the water under a footprint
+(coupling/spreading.py): the impulse is the projection onto the Thales disc, and the shares
+give every wet cell under a body the same velocity increment."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from flotsim.coupling.exchange import limit_exchange, reduced_mass
+from flotsim.coupling.sampling import flow_arrays
+from flotsim.coupling.spreading import (
+    footprint_counts,
+    footprint_water,
+    spread_counter_forces,
+)
+from flotsim.dem import BodyState
+from flotsim.grid import Grid
+from flotsim.swe.model import ShallowWaterModel
+
+
+def _limit(force, mass, w, water, dt=0.1, one_d=False, two_way=True):
+    force = np.array(force, dtype=float).reshape(-1, 2)
+    n = force.shape[0]
+    torque = np.ones(n)
+    removed = np.zeros(2)
+    w = np.array(w, dtype=float).reshape(-1, 2)
+    count = limit_exchange(force, torque, np.full(n, mass), w[:, 0].copy(), w[:, 1].copy(),
+                           np.array(water, dtype=float).reshape(-1, 3), np.ones(n, bool), dt,
+                           one_d, two_way, removed)
+    return force, torque, removed, count
+
+
+def test_pure_drag_inside_the_disc_is_untouched():
+    # relative flow r = (2, 0); an impulse along r of less than mu |r| keeps r' in [0, r]
+    mu = reduced_mass(100.0, 300.0, True)
+    f, tq, removed, count = _limit([0.9 * mu * 2.0 / 0.1, 0.0], 100.0, [0.0, 0.0],
+                                   [300.0, 2.0, 0.0])
+    assert count == 0 and tq[0] == 1.0
+    np.testing.assert_array_equal(removed, 0.0)
+    assert f[0, 0] == 0.9 * mu * 2.0 / 0.1
+
+
+def test_no_exchange_without_relative_motion_or_water():
+    f, _, removed, count = _limit([[5e3, -2e3], [5e3, 1e3]], 100.0, [[1.0, 0.5], [0.0, 0.0]],
+                                  [[300.0, 1.0, 0.5], [0.0, 3.0, 0.0]])
+    assert count == 2
+    np.testing.assert_array_equal(f, 0.0)
+    np.testing.assert_allclose(removed, [1e3, -0.1e3])
+
+
+def test_projection_onto_the_thales_disc_random():
+    rng = np.random.default_rng(7)
+    n = 2000
+    m = 10 ** rng.uniform(-1, 4, n)
+    big = 10 ** rng.uniform(-3, 5, n)
+    water = np.stack([big, rng.normal(0, 3, n), rng.normal(0, 3, n)], axis=1)
+    w = rng.normal(0, 3, (n, 2))
+    force = rng.normal(0, 1, (n, 2)) * 10 ** rng.uniform(-2, 6, (n, 1))
+    dt = 0.05
+    out = force.copy()
+    torque = np.ones(n)
+    limit_exchange(out, torque, m, w[:, 0].copy(), w[:, 1].copy(), water, np.ones(n, bool),
+                   dt, False, True, np.zeros(2))
+    mu = 1.0 / (1.0 / m + 1.0 / big)
+    r = water[:, 1:] - w
+    r_new = r - out * dt / mu[:, None]
+    # never reversed and never faster: r' . (r - r') >= 0  <=>  |r'| <= |r| and r'.r >= 0
+    lhs = np.sum(r_new * (r - r_new), axis=1)
+    scale = np.sum(r * r, axis=1)
+    assert np.all(lhs >= -1e-9 * scale)
+    assert np.all(np.hypot(*r_new.T) <= np.hypot(*r.T) * (1 + 1e-12))
+    # the nearest admissible impulse: unchanged where it was admissible
+    before = r - force * dt / mu[:, None]
+    ok = np.sum(before * (r - before), axis=1) >= 0
+    np.testing.assert_array_equal(out[ok], force[ok])
+    assert 0.2 < ok.mean() < 0.9  # both branches exercised
+    assert np.all(torque <= 1.0 + 1e-15) and np.all(torque >= 0.0)
+
+
+def test_one_way_uses_the_body_mass_and_1d_uses_x_only():
+    f, _, _, _ = _limit([1e4, 0.0], 2.0, [0.0, 0.0], [1e9, 1.0, 0.0], one_d=True,
+                        two_way=False)
+    # the body may at most reach the flow speed (mu = m = 2 kg, r = 1 m/s): J <= 2 N s
+    assert abs(f[0, 0] * 0.1 - 2.0) < 1e-12 and f[0, 1] == 0.0
+
+
+def _water_under(bodies, flow):
+    fa = flow_arrays(flow)
+    b = BodyState.from_bodies(bodies)
+    counts = footprint_counts(b.shape, b.dims, b.active, min(fa.dx, fa.dy), 16)
+    cap = 4 * int(np.sum(counts[:, 0] * counts[:, 1])) + 1
+    touched = np.zeros(cap, dtype=np.int64)
+    share = np.zeros(cap)
+    start = np.zeros(b.n + 1, dtype=np.int64)
+    water = np.zeros((b.n, 3))
+    cw = np.zeros(fa.eta.size)
+    footprint_water(fa.eta, fa.z, fa.qx, fa.qy, fa.kind, fa.x0, fa.y0, fa.dx, fa.dy, fa.nx,
+                    fa.ny, fa.one_dimensional, 1e-4, b.shape, b.dims, b.x, b.y, b.heading,
+                    b.active, counts, 1000.0, touched, share, start, water, cw)
+    assert np.all(cw == 0.0)
+    return touched, share, start, water
+
+
+def test_footprint_water_mass_shares_and_velocity():
+    grid = Grid(100.0, 140.0, -20.0, 10.0, 1.0)
+    xx, yy = grid.centres()
+    bed = -30.0 + 0.02 * (xx - 100.0)  # a harbour floor at -30 m
+    flow = ShallowWaterModel(grid, bed)
+    level = -29.0 + 0.0 * xx
+    flow.set_state(level, u=1.5, v=-0.5)
+    bodies = [dict(name="big", shape="box", length=8.0, width=3.0, height=1.0, density=300.0,
+                   x=110.3, y=-5.2, heading=0.3),
+              dict(name="chip", shape="disc", radius=0.1, thickness=0.05, density=500.0,
+                   x=130.5, y=2.5)]
+    touched, share, start, water = _water_under(bodies, flow)
+    for i in range(2):
+        np.testing.assert_allclose(share[start[i]:start[i + 1]].sum(), 1.0, rtol=1e-14)
+    np.testing.assert_allclose(water[:, 1], 1.5, rtol=1e-13)
+    np.testing.assert_allclose(water[:, 2], -0.5, rtol=1e-13)
+    h = flow.depth
+    # a body over many cells: about the water under its footprint (8 x 3 m, 0.8-1 m deep)
+    under = 1000.0 * 24.0 * h[grid.cell_index(110.3, -5.2)]
+    assert 0.7 * under < water[0, 0] < 1.3 * under
+    # the exchange mass is what it says: an impulse J spread this way changes the velocity
+    # of the cell that changes most by exactly J / M
+    force = np.array([[3.0e3, -1.0e3], [2.0, 1.0]])
+    sx = np.zeros_like(flow._eta)
+    sy = np.zeros_like(flow._eta)
+    spread_counter_forces(force, np.ones(2, bool), False, touched, share, start, 1000.0,
+                          grid.dx * grid.dy, sx, sy)
+    hh = flow._eta - flow._z
+    for i, lo, hi in ((0, 0, start[1]), (1, start[1], start[2])):
+        cells = np.unique(touched[lo:hi])
+        du = np.hypot(sx.ravel()[cells], sy.ravel()[cells]) / hh.ravel()[cells]
+        np.testing.assert_allclose(du.max(), np.hypot(*force[i]) / water[i, 0], rtol=1e-12)
+    total_x = 1000.0 * grid.dx * grid.dy * sx.sum()
+    np.testing.assert_allclose(total_x, -force[:, 0].sum(), rtol=1e-13)
+
+
+def test_thin_layer_gets_a_thin_share():
+    grid = Grid(0.0, 10.0, 0.0, 4.0, 1.0)
+    xx, _ = grid.centres()
+    flow = ShallowWaterModel(grid, 250.0 + 0.0 * xx)
+    flow.set_state(np.where(xx < 5.0, 250.5, 250.0005))
+    touched, share, start, water = _water_under(
+        [dict(name="car", shape="box", length=4.0, width=1.8, height=1.5, density=300.0,
+              x=5.0, y=2.0)], flow)
+    hc = flow._eta.ravel()[touched[:start[1]]] - flow._z.ravel()[touched[:start[1]]]
+    thin = hc < 0.01
+    assert thin.any() and (~thin).any()
+    assert share[:start[1]][thin].sum() < 0.01
