@@ -41,8 +41,12 @@ class BlowUpError(FlotsimError, RuntimeError):
         Where and when it happened.
     time : float
         Simulated time (s) of the last valid state.
+    where : tuple of float, optional
+        ``(x, y)`` (m) of the cell where it started, when known.
     """
 
-    def __init__(self, message: str, time: float = float("nan")):
+    def __init__(self, message: str, time: float = float("nan"),
+                 where: tuple[float, float] | None = None):
         super().__init__(message)
         self.time = time
+        self.where = where

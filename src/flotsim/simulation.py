@@ -26,6 +26,8 @@ class Model(Protocol):
 
     def time_step(self, dt: float) -> Any: ...
 
+    def instability_site(self) -> str: ...
+
 
 class Output(Protocol):
     """A scheduled output: ``interval`` (s) and ``write(model)`` at each multiple of it."""
@@ -134,7 +136,8 @@ class Simulation:
                 if dt_stable < self.min_time_step:
                     raise BlowUpError(
                         f"time step collapsed to {dt_stable:.3g} s at t = {model.time:.6g} s "
-                        "(a velocity or depth grew without bound)", time=model.time)
+                        f"(a velocity or depth grew without bound; {model.instability_site()})",
+                        time=model.time)
                 dt = min(dt_stable, event - model.time)
                 hit = dt >= event - model.time
                 model.time_step(dt)

@@ -54,7 +54,7 @@ from flotsim.dem import (
     footprint_size,
     open_impacts,
 )
-from flotsim.errors import CaseError, UserError
+from flotsim.errors import BlowUpError, CaseError, UserError
 
 if TYPE_CHECKING:
     from flotsim.case.load import Case
@@ -327,7 +327,13 @@ class CoupledModel:
         t1 = clock()
         self._write_sources(forces.force)
         t2 = clock()
-        stats = self.flow.time_step(dt)
+        try:
+            stats = self.flow.time_step(dt)
+        except BlowUpError as exc:
+            if exc.where is None:
+                raise
+            raise BlowUpError(f"{exc}; {self._nearest_body(*exc.where)}", time=exc.time,
+                              where=exc.where) from None
         t3 = clock()
         dried = np.zeros(2)
         if two_way:
@@ -361,6 +367,24 @@ class CoupledModel:
         if params is self.dem_params:
             self.contact_steps += 1
         return stats
+
+    def _nearest_body(self, x: float, y: float) -> str:
+        """The active body nearest to ``(x, y)`` (m) and its state, in words."""
+        b = self.bodies
+        if not np.any(b.active):
+            return "no body in the domain"
+        d = np.where(b.active, np.hypot(b.x - x, 0.0 if self.one_dimensional else b.y - y),
+                     np.inf)
+        i = int(np.argmin(d))
+        state = "grounded" if (self.last_forces is not None
+                               and self.last_forces.grounded[i]) else "afloat"
+        return (f"nearest body {b.names[i]!r} ({state}, speed {math.hypot(b.u[i], b.v[i]):.3g} "
+                f"m/s) at x = {b.x[i]:.4g} m, y = {b.y[i]:.4g} m, {d[i]:.3g} m from it")
+
+    def instability_site(self) -> str:
+        """Where the flow is least stable and the body nearest to it, in words."""
+        x, y, _, _ = self.flow.fastest_cell()
+        return f"{self.flow.instability_site()}; {self._nearest_body(x, y)}"
 
     def _body_momenta(self) -> NDArray[np.float64]:
         """Momentum of every body (kg m/s), shape (n, 2) (y part 0 in 1D)."""

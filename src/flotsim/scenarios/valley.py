@@ -52,8 +52,8 @@ class ValleyFlood:
     Parameters
     ----------
     cars : int
-        Number of cars, parked on a jittered lattice of ``ceil(sqrt(cars))`` columns across
-        the valley in ``x_range`` x ``y_range``.
+        Number of cars, parked on a lattice of ``columns`` (default ``ceil(sqrt(cars))``)
+        columns across the valley in ``x_range`` x ``y_range``.
     cell_size : float
         Grid cell (m).
     densities : tuple of float
@@ -70,6 +70,10 @@ class ValleyFlood:
         Box length, width, height (m).
     heading_spread : float
         Headings are uniform in +- this many degrees around 0 (+x, down the valley).
+    manning : float
+        Manning n of the bed (s/m^(1/3)).
+    columns : int, optional
+        Lattice columns (across the valley).
     """
 
     cars: int = 100
@@ -83,6 +87,7 @@ class ValleyFlood:
     size: tuple[float, float, float] = (4.5, 1.8, 1.5)
     heading_spread: float = 180.0
     manning: float = 0.03
+    columns: int | None = None
 
     def flow(self) -> ShallowWaterModel:
         """The flow model with the reservoir at rest and a dry valley below it."""
@@ -96,28 +101,56 @@ class ValleyFlood:
         return flow
 
     def bodies(self) -> BodyState:
-        """The parked cars, on a lattice jittered by up to a quarter of its spacing."""
+        """The parked cars: one per cell of a lattice over the parking area, each at a random
+        point and heading (within ``heading_spread``) that keeps it inside its lattice cell
+        with 0.3 m to spare, so no two cars overlap.
+
+        Raises
+        ------
+        ValueError
+            If the lattice cells are too small for a car.
+        """
         rng = np.random.default_rng(self.seed)
         n = int(self.cars)
-        cols = max(1, int(math.ceil(math.sqrt(n))))
+        cols = self.columns or max(1, int(math.ceil(math.sqrt(n))))
         rows = max(1, int(math.ceil(n / cols)))
         (xa, xb), (ya, yb) = self.x_range, self.y_range
-        sx = (xb - xa) / max(rows, 1)
-        sy = (yb - ya) / max(cols, 1)
+        sx = (xb - xa) / rows
+        sy = (yb - ya) / cols
         length, width, height = self.size
         out = []
         for k in range(n):
             r, c = divmod(k, cols)
-            x = xa + (r + 0.5) * sx + rng.uniform(-0.25, 0.25) * max(sx - length, 0.0)
-            y = ya + (c + 0.5) * sy + rng.uniform(-0.25, 0.25) * max(sy - width, 0.0)
-            heading = math.radians(rng.uniform(-self.heading_spread, self.heading_spread))
-            if sy < length + 0.5 or sx < length + 0.5:
-                heading = 0.0 if sx >= length + 0.5 else 0.5 * math.pi
+            heading, ex, ey = self._heading(rng, sx, sy)
+            x = xa + (r + 0.5) * sx + rng.uniform(-0.5, 0.5) * (sx - 0.3 - ex)
+            y = ya + (c + 0.5) * sy + rng.uniform(-0.5, 0.5) * (sy - 0.3 - ey)
             out.append({"name": f"car{k:03d}", "shape": "box", "length": length,
                         "width": width, "height": height,
                         "density": self.densities[k % len(self.densities)],
                         "x": x, "y": y, "heading": heading})
         return BodyState.from_bodies(out)
+
+    def _heading(self, rng: np.random.Generator, sx: float, sy: float
+                 ) -> tuple[float, float, float]:
+        """A random heading (rad) whose footprint fits a ``sx`` x ``sy`` lattice cell, and the
+        footprint's x and y extents (m); aligned with x or y when no random one fits."""
+        length, width, _ = self.size
+
+        def extents(a: float) -> tuple[float, float]:
+            c, s = abs(math.cos(a)), abs(math.sin(a))
+            return length * c + width * s, length * s + width * c
+
+        for _ in range(50):
+            a = math.radians(rng.uniform(-self.heading_spread, self.heading_spread))
+            ex, ey = extents(a)
+            if ex <= sx - 0.3 and ey <= sy - 0.3:
+                return a, ex, ey
+        for a in (0.0, 0.5 * math.pi):
+            ex, ey = extents(a)
+            if ex <= sx - 0.3 and ey <= sy - 0.3:
+                return a, ex, ey
+        raise ValueError(f"a {length} x {width} m car does not fit a {sx:.3g} x {sy:.3g} m "
+                         "parking space: enlarge x_range / y_range or park fewer cars")
 
     def build(self) -> CoupledModel:
         """The coupled model, ready to run (``flotsim.simulation.Simulation``)."""

@@ -257,6 +257,22 @@ class ShallowWaterModel:
             rate += 2.0 * dims * p.eddy_viscosity / self.grid.dx**2
         return cfl / rate if rate > 0.0 else np.inf
 
+    def fastest_cell(self) -> tuple[float, float, float, float]:
+        """The cell limiting the time step: ``(x, y, depth, speed)`` (m, m, m, m/s) of the cell
+        with the largest ``(|u| + sqrt(g h)) / dx`` (for blow-up messages)."""
+        h = self.depth
+        wave = np.maximum(np.abs(self.u), np.abs(self.v)) + np.sqrt(self.parameters.gravity * h)
+        wave = np.where(np.isfinite(wave), wave, np.inf)
+        j, i = np.unravel_index(int(np.argmax(wave)), wave.shape)
+        return (float(self.grid.x[i]), float(self.grid.y[j]), float(h[j, i]),
+                float(np.hypot(self.u[j, i], self.v[j, i])))
+
+    def instability_site(self) -> str:
+        """Where the flow is least stable, in words (for blow-up messages)."""
+        x, y, h, speed = self.fastest_cell()
+        return (f"fastest cell at x = {x:.4g} m, y = {y:.4g} m: depth {h:.3g} m, "
+                f"speed {speed:.3g} m/s")
+
     def _fill_ghosts(self) -> None:
         p = self.parameters
         for side in SIDES:
@@ -282,7 +298,8 @@ class ShallowWaterModel:
             raise BlowUpError(
                 f"non-finite water state in {int(n_bad)} cell(s), first at "
                 f"x = {g.x[i - 1]:.4g} m, y = {g.y[j - 1]:.4g} m, during the step from "
-                f"t = {self.time:.6g} s (dt = {dt:.3g} s)", time=self.time)
+                f"t = {self.time:.6g} s (dt = {dt:.3g} s)", time=self.time,
+                where=(float(g.x[i - 1]), float(g.y[j - 1])))
         self._speed_ratio = float(stats[:, 0].max())
         outflow = float(stats[:, 2].sum()) * dt
         clipped = float(stats[:, 3].sum())
