@@ -17,6 +17,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from flotsim._jit import FAST
+
 WALL_PARTNER_BASE = -1
 EDGE_PARTNER_BASE = -9
 #: number of wall targets preceding the structures in target ids
@@ -25,9 +27,6 @@ N_WALL_TARGETS = 4
 #: bodies per task of the parallel loops over the bodies
 CHUNK = 512
 
-#: fast-math flags of the pair kernel: reassociation, contraction, reciprocals and fast
-#: functions, but not no-NaN / no-Inf, so the blow-up checks keep working
-FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
 STATUS_OK = 0
 STATUS_HISTORY_FULL = 1

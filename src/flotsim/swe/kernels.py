@@ -38,20 +38,10 @@ import math
 
 from numba import njit
 
+from flotsim._jit import FAST, HOT, INLINE, POINT  # noqa: F401  (re-exported)
+
 FLUID = 0
 SOLID = 1
-#: fast-math flags of the hot kernels: reassociation, contraction, reciprocal and fast
-#: functions, but not no-NaN / no-Inf, so the blow-up checks keep working
-FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
-#: compile options of the hot kernels: fast math as above, and NumPy's error model (a
-#: division by zero gives inf instead of raising), without which no loop with a division
-#: can be vectorised
-HOT = {"cache": True, "fastmath": FAST, "error_model": "numpy"}
-#: the same for functions inlined into the hot kernels by Numba
-INLINE = {"cache": True, "inline": "always", "error_model": "numpy"}
-#: small pointwise functions: compiled on their own and inlined by LLVM (cheaper to compile
-#: than Numba's inlining; constant arguments such as the limiter code still fold)
-POINT = {"cache": True, "fastmath": FAST, "error_model": "numpy"}
 TRANSMISSIVE = 2
 PRESCRIBED = 3
 #: prescribed discharge: the mass flux through the face is the prescribed one exactly

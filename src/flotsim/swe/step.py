@@ -14,22 +14,18 @@ one-dimensional buffers, which LLVM compiles to SIMD code: the faces of fluid ce
 made by the branch-free Riemann solver of :mod:`flotsim.swe.kernels`, and the few faces
 touching a wall, an open side, a prescribed boundary or a structure are then made again by
 the general scalar functions :func:`_x_face` / :func:`_y_face`.  Cells more than one cell away
-from water are skipped.
-
-The vectoriser must check at run time that the buffers of a loop do not overlap; the loops
-here need more such checks than LLVM allows by default, so importing this module raises that
-limit (``-runtime-memory-check-threshold``), which only lets more loops be vectorised.
+from water are skipped.  Compile options and the vectoriser settings these loops need are
+explained in :mod:`flotsim._jit`.
 """
 
 from __future__ import annotations
 
 import math
-import types
 
-import llvmlite.binding as llvm
 import numpy as np
 from numba import get_num_threads, njit, prange
 
+from flotsim._jit import MAX, serial_twin
 from flotsim.swe.kernels import (
     FAST,
     FLUID,
@@ -58,12 +54,6 @@ from flotsim.swe.kernels import (
     limited_difference,
     wall_momentum_flux,
 )
-
-llvm.set_option("", "-runtime-memory-check-threshold=2000")
-llvm.set_option("", "-vectorize-memory-check-threshold=2000")
-
-#: fast math for maxima of speeds (a NaN there is caught by the finiteness count instead)
-_MAX = {"cache": True, "fastmath": FAST | {"nnan", "ninf"}, "error_model": "numpy"}
 
 
 # --------------------------------------------------------------------------- row buffers
@@ -717,7 +707,7 @@ def _finish_cells(j, i0, i1, eta, qx, qy, z, kind, source_x, source_y, dt, dx, d
     return volume
 
 
-@njit(**_MAX)
+@njit(**MAX)
 def _row_max(a, i0, i1):
     """Largest of ``a[i0:i1]`` (0 if empty)."""
     v = a[i0:i1]
@@ -932,20 +922,5 @@ def default_blocks(cells: int | None = None) -> int:
 SERIAL_CELLS = 40_000
 
 
-def _serial_twin(dispatcher, name: str):
-    """The same kernel compiled without ``parallel`` (``prange`` runs as ``range``).
-
-    A renamed copy of the Python function, so that the two compiled versions have separate
-    on-disk caches.
-    """
-    f = dispatcher.py_func
-    twin = types.FunctionType(f.__code__.replace(co_name=name, co_qualname=name), f.__globals__,
-                              name, f.__defaults__, f.__closure__)
-    twin.__doc__ = f.__doc__
-    opts = dispatcher.targetoptions
-    return njit(cache=True, fastmath=opts.get("fastmath", False),
-                error_model=opts.get("error_model", "python"))(twin)
-
-
-step_serial = _serial_twin(step, "step_serial")
-wave_speed_ratio_serial = _serial_twin(wave_speed_ratio, "wave_speed_ratio_serial")
+step_serial = serial_twin(step, "step_serial")
+wave_speed_ratio_serial = serial_twin(wave_speed_ratio, "wave_speed_ratio_serial")

@@ -1,0 +1,132 @@
+"""Golden runs that gate refactors of the compiled kernels: outputs must stay bitwise identical.
+
+    python benchmarks/golden.py record DIR     # before a change (e.g. in a worktree of main)
+    python benchmarks/golden.py compare DIR    # after it: exit 1 if any array differs
+
+Three runs, each saved as one ``.npz`` of arrays:
+
+* ``coupled``: a 2D tank (walls, an open east side, a square structure, Manning friction) with
+  a dam break that throws logs, boxes and discs against each other, the walls and the
+  structure — the flow state, every body's state, impacts and the momentum ledger after 3 s;
+* ``flow``: a 2D wet/dry dam break over a bumpy bed around a structure, with friction and eddy
+  viscosity, on a grid large enough for the parallel kernels (55,000 cells), 60 steps;
+* ``packing``: 20,000 touching discs inside walls (the DEM benchmark's lattice), 60
+  sub-steps.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from flotsim.coupling import CoupledModel, CouplingParams
+from flotsim.dem import SHAPE_DISC, BodyState, DemParams, Walls, advance, stable_substep
+from flotsim.grid import Grid
+from flotsim.swe.boundaries import Boundary
+from flotsim.swe.model import ShallowWaterModel, SWEParameters
+from flotsim.swe.structures import Structure
+
+BODY_FIELDS = ("x", "y", "heading", "u", "v", "omega", "active")
+
+
+def _flow_arrays(flow: ShallowWaterModel) -> dict[str, np.ndarray]:
+    qx, qy = flow.discharge
+    return {"level": flow.level, "qx": qx.copy(), "qy": qy.copy(),
+            "forces": flow.structure_forces(), "outflow": np.array(flow.boundary_outflow)}
+
+
+def coupled() -> dict[str, np.ndarray]:
+    grid = Grid(0.0, 4.0, 10.0, 12.0, 0.04)
+    xx, yy = grid.centres()
+    bed = 100.0 + 0.02 * xx + 0.01 * np.sin(3.0 * yy)
+    flow = ShallowWaterModel(grid, bed, SWEParameters(manning=0.012),
+                             {"east": Boundary("open")},
+                             [Structure("block", [(2.6, 10.8), (2.9, 10.8), (2.9, 11.1),
+                                                  (2.6, 11.1)])])
+    flow.set_state(np.where(xx < 1.2, 100.45, 100.0))
+    rng = np.random.default_rng(3)
+    bodies = []
+    for k in range(18):
+        x = 1.35 + 0.28 * (k % 6)
+        y = 10.3 + 0.45 * (k // 6) + rng.uniform(-0.05, 0.05)
+        shape = ("cylinder", "box", "disc")[k % 3]
+        dims = {"cylinder": {"length": 0.22, "radius": 0.02},
+                "box": {"length": 0.12, "width": 0.08, "height": 0.05},
+                "disc": {"radius": 0.05, "thickness": 0.03}}[shape]
+        bodies.append({"name": f"b{k}", "shape": shape, **dims, "density": 550.0 + 10 * k,
+                       "x": x, "y": y, "heading": rng.uniform(0, math.pi)})
+    model = CoupledModel(flow, BodyState.from_bodies(bodies), DemParams(),
+                         CouplingParams())
+    impacts = []
+    while model.time < 3.0:
+        dt = min(model.max_time_step(0.5), 3.0 - model.time)
+        model.time_step(dt)
+        impacts += [(e.t_start, e.peak_force, e.impulse) for e in model.pending_impacts]
+        model.pending_impacts = []
+    b = model.bodies
+    out = _flow_arrays(flow)
+    out.update({f"body_{k}": np.asarray(getattr(b, k)).copy() for k in BODY_FIELDS})
+    out["impacts"] = np.array(impacts).reshape(-1, 3)
+    out["ledger"] = np.array([v for v in model.ledger.values()])
+    out["time"] = np.array(model.time)
+    return out
+
+
+def flow() -> dict[str, np.ndarray]:
+    grid = Grid(-30.0, 20.0, 0.0, 11.0, 0.1)  # 500 x 110 = 55,000 cells: parallel kernels
+    xx, yy = grid.centres()
+    bed = -30.0 + 0.3 * np.exp(-((xx - 5.0) ** 2 + (yy - 5.0) ** 2) / 4.0) + 0.002 * xx
+    model = ShallowWaterModel(
+        grid, bed, SWEParameters(manning=0.02, eddy_viscosity=0.01, limiter="vanleer"),
+        {"east": Boundary("open"), "west": Boundary("level", np.zeros(1), np.array([-29.0]))},
+        [Structure("pier", [(8.0, 4.0), (9.0, 4.0), (9.0, 6.0), (8.0, 6.0)])])
+    model.set_state(np.where(xx < -10.0, -29.0, -29.8))
+    for _ in range(60):
+        model.time_step(model.max_time_step(0.5))
+    return _flow_arrays(model)
+
+
+def packing() -> dict[str, np.ndarray]:
+    sys.path.insert(0, str(Path(__file__).parent))
+    from bench_dem import lattice
+
+    state, walls = lattice(20_000, seed=5)
+    params = DemParams(restitution=0.5, friction=0.4)
+    dt = 60 * stable_substep(state, params) * (1.0 - 1e-6)
+    rep = advance(state, params, None, None, None, dt, walls)
+    out = {f"body_{k}": np.asarray(getattr(state, k)).copy() for k in BODY_FIELDS}
+    out["wall_force"] = rep.wall_force
+    return out
+
+
+RUNS = {"coupled": coupled, "flow": flow, "packing": packing}
+
+
+def main(argv: list[str]) -> int:
+    if len(argv) != 2 or argv[0] not in ("record", "compare"):
+        print(__doc__)
+        return 2
+    mode, folder = argv[0], Path(argv[1])
+    folder.mkdir(parents=True, exist_ok=True)
+    failed = 0
+    for name, make in RUNS.items():
+        arrays = make()
+        path = folder / f"{name}.npz"
+        if mode == "record":
+            np.savez(path, **arrays)
+            print(f"recorded {path}")
+            continue
+        ref = np.load(path)
+        bad = [k for k in ref.files if not np.array_equal(ref[k], arrays[k], equal_nan=True)]
+        missing = sorted(set(ref.files) ^ set(arrays))
+        status = "identical" if not bad and not missing else f"DIFFERS in {bad + missing}"
+        print(f"{name}: {status}")
+        failed += bool(bad or missing)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
