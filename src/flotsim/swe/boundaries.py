@@ -1,9 +1,15 @@
-"""Boundary conditions on the four sides of the domain.
+"""Boundary conditions on the four sides of the domain, and on segments of them.
 
 ``wall`` (reflecting), ``open`` (transmissive, zero gradient), ``level`` (prescribed water
-level, velocity extrapolated) and ``discharge`` (prescribed unit discharge into the domain,
-depth from the outgoing Riemann invariant).  Values may be constant or hydrographs
-``[[t, value], ...]`` interpolated linearly in time.
+level, velocity extrapolated), ``discharge`` (prescribed unit discharge into the domain,
+depth from the outgoing Riemann invariant) and ``wave`` (an incoming long wave of prescribed
+level; outgoing waves leave: a characteristic, Flather-type condition).  Values may be
+constant or hydrographs ``[[t, value], ...]`` interpolated linearly in time.
+
+Prescribed levels are **absolute** (the elevation datum of the bed and of the case file).
+The model stores levels and beds relative to an internal datum (its lowest bed); the ghost
+filling here takes that datum as an argument and converts, so an absolute level meets the
+datum-relative bed in one place only.
 """
 
 from __future__ import annotations
@@ -21,29 +27,64 @@ SIDES = ("west", "east", "south", "north")
 
 @dataclass(frozen=True)
 class Boundary:
-    """One side's condition.
+    """One side's (or segment's) condition.
 
     Parameters
     ----------
-    type : {"wall", "open", "level", "discharge"}
+    type : {"wall", "open", "level", "discharge", "wave"}
         The condition.
     times, values : (n,) arrays
-        The prescribed level (m) or unit discharge into the domain (m^2/s) against time (s);
-        a single pair for a constant value.  Unused for walls and open sides.
+        The prescribed level (m, absolute), unit discharge into the domain (m^2/s) or
+        incoming-wave level (m, absolute) against time (s); a single pair for a constant
+        value.  Unused for walls and open sides.
+    still_level : float or None
+        ``wave`` only: the still-water level (m, absolute) about which the incoming wave is
+        measured (its velocity is that of a simple wave entering still water at this level).
+        None: the first prescribed value.
     """
 
     type: str = "wall"
     times: np.ndarray = field(default_factory=lambda: np.zeros(1))
     values: np.ndarray = field(default_factory=lambda: np.zeros(1))
+    still_level: float | None = None
 
     @property
     def kind(self) -> int:
         """Ghost-cell kind code of the solver kernels."""
         return {"wall": SOLID, "open": TRANSMISSIVE, "discharge": INFLOW}.get(self.type, PRESCRIBED)
 
+    @property
+    def prescribed(self) -> bool:
+        """Whether the ghost cells are filled from prescribed values before each step."""
+        return self.type in ("level", "discharge", "wave")
+
     def value_at(self, t: float) -> float:
         """Prescribed value at time ``t`` (s), held constant beyond the table's ends."""
         return float(np.interp(t, self.times, self.values))
+
+    @property
+    def reference_level(self) -> float:
+        """Still-water level (m, absolute) of a ``wave`` side."""
+        return float(self.values[0]) if self.still_level is None else float(self.still_level)
+
+
+@dataclass(frozen=True)
+class BoundarySegment:
+    """A condition on part of a side; the rest of the side keeps the side's condition.
+
+    Parameters
+    ----------
+    side : {"west", "east", "south", "north"}
+    start, end : float
+        The coordinate along the side (m): y for west/east, x for south/north.  The ghost
+        cells whose centres lie in ``[start, end]`` take the condition.
+    boundary : Boundary
+    """
+
+    side: str
+    start: float
+    end: float
+    boundary: Boundary
 
 
 def ghost_slices(side: str) -> tuple[tuple, tuple, int, int]:
@@ -111,11 +152,41 @@ def _inflow_depth_kernel(q, h_inside, w_inside, g):
     return out
 
 
+def side_cells(side: str, cells: slice = slice(None)) -> tuple[tuple, tuple, int, int]:
+    """Like :func:`ghost_slices`, restricted to the side's interior cells ``cells`` (indices
+    along the side from 0, i.e. column ``i`` or row ``j`` of the unpadded grid)."""
+    ghost, inside, axis, direction = ghost_slices(side)
+    lo = 1 + (cells.start or 0)
+    hi = None if cells.stop is None else 1 + cells.stop
+    along = slice(lo, hi if hi is not None else -1)
+    if axis == 1:
+        return (along, ghost[1]), (along, inside[1]), axis, direction
+    return (ghost[0], along), (inside[0], along), axis, direction
+
+
 def fill_prescribed_ghosts(side: str, bc: Boundary, t: float, eta: np.ndarray,
                            qx: np.ndarray, qy: np.ndarray, z: np.ndarray, g: float,
-                           h_dry: float) -> None:
-    """Set level and discharge of a prescribed side's ghost cells at time ``t`` (in place)."""
-    ghost, inside, axis, direction = ghost_slices(side)
+                           h_dry: float, datum: float, cells: slice = slice(None)) -> None:
+    """Set level and discharge of a prescribed side's ghost cells at time ``t`` (in place).
+
+    Parameters
+    ----------
+    side : str
+        The side.
+    bc : Boundary
+        Its condition (``level``, ``discharge`` or ``wave``); levels are absolute (m).
+    t : float
+        Time (s).
+    eta, qx, qy, z : (ny+2, nx+2) arrays
+        Padded level and bed **relative to** ``datum`` (m) and unit discharges (m^2/s).
+    g, h_dry : float
+        Gravity (m/s^2) and dry threshold (m).
+    datum : float
+        The model's internal datum (m, absolute): ``level_absolute = eta + datum``.
+    cells : slice
+        The cells along the side to fill (default: all).
+    """
+    ghost, inside, axis, direction = side_cells(side, cells)
     z_in = z[inside]
     z[ghost] = z_in
     h_in = np.maximum(eta[inside] - z_in, 0.0)
@@ -125,9 +196,14 @@ def fill_prescribed_ghosts(side: str, bc: Boundary, t: float, eta: np.ndarray,
     normal_in, tangent_in = (u_in, v_in) if axis == 1 else (v_in, u_in)
     value = bc.value_at(t)
     if bc.type == "level":
-        h_g = np.maximum(value - z_in, 0.0)
+        h_g = np.maximum((value - datum) - z_in, 0.0)
         qn = h_g * normal_in
         qt = h_g * tangent_in
+    elif bc.type == "wave":
+        h_g, w_g = incoming_wave_state(value - datum, bc.reference_level - datum, z_in, h_in,
+                                       direction * normal_in, g)
+        qn = direction * h_g * w_g
+        qt = np.where(w_g > 0.0, 0.0, h_g * tangent_in)  # upwind: inflow carries none
     else:  # discharge into the domain
         h_g = inflow_depth(value, h_in, direction * normal_in, g)
         qn = np.full_like(h_g, direction * value)
@@ -137,3 +213,42 @@ def fill_prescribed_ghosts(side: str, bc: Boundary, t: float, eta: np.ndarray,
         qx[ghost], qy[ghost] = qn, qt
     else:
         qy[ghost], qx[ghost] = qn, qt
+
+
+def incoming_wave_state(level: float, still: float, z_b: np.ndarray, h_in: np.ndarray,
+                        w_in: np.ndarray, g: float) -> tuple[np.ndarray, np.ndarray]:
+    """Boundary depth and into-domain velocity of a characteristic (Flather-type) side.
+
+    The incoming Riemann invariant ``R+ = w + 2 c`` is that of the prescribed incoming wave:
+    a simple wave of level ``level`` entering still water at ``still``, so
+    ``w_inc = 2 (c_inc - c_0)`` and ``R+ = w_inc + 2 c_inc``.  The outgoing invariant
+    ``R- = w - 2 c`` is taken from the first interior cell, so waves leaving the domain pass
+    the side (exactly so for simple waves).  Then ``w_b = (R+ + R-) / 2`` and
+    ``c_b = (R+ - R-) / 4``.  The depth is made as ``h_in + (c_b^2 - c_in^2) / g`` so that
+    still water at the still level gives back ``h_in`` to the last bit.
+
+    Parameters
+    ----------
+    level, still : float
+        Incoming-wave level and still level (m), in the same datum as ``z_b``.
+    z_b : (n,) array
+        Bed of the boundary cells (m).
+    h_in, w_in : (n,) arrays
+        Depth (m) and into-domain velocity (m/s) of the first interior cells.
+    g : float
+        Gravity (m/s^2).
+
+    Returns
+    -------
+    h_b, w_b : (n,) arrays
+        Depth (m) and into-domain velocity (m/s) of the boundary state.
+    """
+    c_inc = np.sqrt(g * np.maximum(level - z_b, 0.0))
+    c_0 = np.sqrt(g * np.maximum(still - z_b, 0.0))
+    r_plus = 2.0 * (c_inc - c_0) + 2.0 * c_inc
+    c_in = np.sqrt(g * h_in)
+    r_minus = w_in - 2.0 * c_in
+    c_b = np.maximum(0.25 * (r_plus - r_minus), 0.0)
+    h_b = np.maximum(h_in + (c_b - c_in) * (c_b + c_in) / g, 0.0)
+    w_b = np.where(h_b > 0.0, 0.5 * (r_plus + r_minus), 0.0)
+    return h_b, w_b

@@ -20,7 +20,13 @@ import numpy as np
 from flotsim.errors import BlowUpError
 from flotsim.grid import Grid
 from flotsim.swe import kernels, step
-from flotsim.swe.boundaries import SIDES, Boundary, fill_prescribed_ghosts, ghost_slices
+from flotsim.swe.boundaries import (
+    SIDES,
+    Boundary,
+    BoundarySegment,
+    fill_prescribed_ghosts,
+    side_cells,
+)
 from flotsim.swe.structures import Structure, rasterise_structures, structure_faces
 
 
@@ -94,11 +100,22 @@ class ShallowWaterModel:
         1D south and north are always walls).
     structures : list of Structure
         Solid obstacles.
+    segments : list of BoundarySegment
+        Conditions on parts of sides (later ones override earlier ones where they overlap);
+        the rest of each side keeps its condition from ``boundaries``.
+
+    Notes
+    -----
+    Levels are stored relative to an internal datum, the lowest bed (``datum``), which keeps
+    the pre-balanced pressure ``g (eta^2 - 2 eta z) / 2`` well conditioned at any elevation.
+    Everything that goes in or comes out (``set_state``, prescribed boundary levels, the
+    ``level`` and ``bed`` views) is absolute.
     """
 
     def __init__(self, grid: Grid, bed: np.ndarray, parameters: SWEParameters | None = None,
                  boundaries: Mapping[str, Boundary] | None = None,
-                 structures: list[Structure] | None = None):
+                 structures: list[Structure] | None = None,
+                 segments: list[BoundarySegment] | None = None):
         self.grid = grid
         self.parameters = parameters or SWEParameters()
         self.boundaries = {s: Boundary("wall") for s in SIDES}
@@ -106,6 +123,8 @@ class ShallowWaterModel:
         if grid.one_dimensional:
             self.boundaries["south"] = self.boundaries["north"] = Boundary("wall")
         self.structures = list(structures or [])
+        self.segments = list(segments or [])
+        self._conditions = self._side_conditions()
         ny, nx = grid.ny, grid.nx
         bed = np.asarray(bed, dtype=float)
         if bed.shape != (ny, nx):
@@ -152,12 +171,29 @@ class ShallowWaterModel:
         z[0, :] = z[1, :]
         z[-1, :] = z[-2, :]
 
+    def _side_conditions(self) -> list[tuple[str, slice, Boundary]]:
+        """``(side, cells along the side, condition)``: the four sides, then the segments."""
+        out = [(side, slice(None), self.boundaries[side]) for side in SIDES]
+        g = self.grid
+        for seg in self.segments:
+            if seg.side not in SIDES:
+                raise ValueError(f"unknown side {seg.side!r}")
+            if g.one_dimensional and seg.side in ("south", "north"):
+                raise ValueError("a 1D model has walls on the south and north sides")
+            centres = g.y if seg.side in ("west", "east") else g.x
+            inside = np.flatnonzero((centres >= seg.start) & (centres <= seg.end))
+            if inside.size == 0:
+                raise ValueError(f"segment {seg.start}..{seg.end} m of the {seg.side} side "
+                                 "holds no cell centre")
+            out.append((seg.side, slice(int(inside[0]), int(inside[-1]) + 1), seg.boundary))
+        return out
+
     def _build_kinds(self) -> np.ndarray:
         kind = np.full(self._z.shape, kernels.SOLID, dtype=np.int8)
         kind[1:-1, 1:-1] = np.where(self.labels > 0, kernels.SOLID, kernels.FLUID)
-        for side in SIDES:
-            ghost, _, _, _ = ghost_slices(side)
-            kind[ghost] = self.boundaries[side].kind
+        for side, cells, bc in self._conditions:
+            ghost, _, _, _ = side_cells(side, cells)
+            kind[ghost] = bc.kind
         return kind
 
     def set_state(self, level: np.ndarray, u: np.ndarray | float = 0.0,
@@ -259,11 +295,10 @@ class ShallowWaterModel:
 
     def _fill_ghosts(self) -> None:
         p = self.parameters
-        for side in SIDES:
-            bc = self.boundaries[side]
-            if bc.type in ("level", "discharge"):
+        for side, cells, bc in self._conditions:
+            if bc.prescribed:
                 fill_prescribed_ghosts(side, bc, self.time, self._eta, self._qx, self._qy,
-                                       self._z, p.gravity, p.dry_depth)
+                                       self._z, p.gravity, p.dry_depth, self.datum, cells)
 
     def time_step(self, dt: float) -> StepStats:
         """Advance the flow by ``dt`` seconds (MUSCL-Hancock predictor and corrector).
