@@ -12,7 +12,7 @@ from matplotlib.path import Path as MplPath
 from flotsim.case.load import Case
 from flotsim.errors import CaseError, UserError
 from flotsim.grid import Grid
-from flotsim.swe.boundaries import SIDES, Boundary
+from flotsim.swe.boundaries import SIDES, Boundary, BoundarySegment
 from flotsim.swe.model import ShallowWaterModel, SWEParameters
 from flotsim.swe.structures import Structure
 
@@ -101,29 +101,95 @@ def build_initial_state(case: Case, grid: Grid, bed: np.ndarray
                 raise CaseError(f"{case.source}: initial[{k}].level_file: a raster needs a "
                                 "2D grid", key=f"initial[{k}].level_file")
             value = _raster(case, region.level_file, f"initial[{k}].level_file", grid)
-        level = np.where(mask, np.maximum(value, bed), level)
-        u = np.where(mask, region.u, u)
-        v = np.where(mask, region.v, v)
+        value = np.maximum(value, bed)
+        du = dv = 0.0
+        if region.solitary is not None:
+            value, du, dv = _add_solitary(region.solitary, grid, bed, value,
+                                          case.spec.physics.gravity)
+        level = np.where(mask, value, level)
+        u = np.where(mask, region.u + du, u)
+        v = np.where(mask, region.v + dv, v)
     return level, u, v
+
+
+def _add_solitary(sol, grid: Grid, bed: np.ndarray, still: np.ndarray, g: float
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Level (m) and velocities (m/s), each (ny, nx), of a solitary wave on top of the still
+    level ``still`` (where it is above the bed)."""
+    from flotsim.analytic.solitary import solitary_wave
+
+    xx, yy = grid.centres()
+    along = xx if sol.direction.endswith("x") else yy
+    crest = sol.crest_x if sol.direction.endswith("x") else sol.crest_y
+    sign = 1.0 if sol.direction.startswith("+") else -1.0
+    eta, q = solitary_wave(sign * (along - crest), sol.height, sol.depth, g)
+    wet = still > bed
+    h = np.where(wet, still - bed + eta, 1.0)
+    speed = np.where(wet, sign * q / h, 0.0)
+    level = np.where(wet, still + eta, still)
+    if sol.direction.endswith("x"):
+        return level, speed, np.zeros_like(speed)
+    return level, np.zeros_like(speed), speed
+
+
+def _series(case: Case, spec, key: str) -> tuple[np.ndarray, np.ndarray]:
+    """Times (s) and values of a boundary condition's series: inline (a constant or
+    ``[[t, value], ...]``) or ``file``/``column``/``offset``; ``key`` names the condition."""
+    from flotsim.io.series import read_time_series
+
+    if spec.file is not None:
+        path = Path(spec.file)
+        if not path.is_absolute():
+            path = case.base_dir / path
+        try:
+            return read_time_series(path, spec.column, spec.offset)
+        except UserError as exc:
+            raise CaseError(f"{case.source}: {key}.{exc.key}: {exc}",
+                            key=f"{key}.{exc.key}") from None
+    value = spec.q if spec.type == "discharge" else spec.level
+    if isinstance(value, list):
+        t, val = np.array(value, dtype=float).T
+    else:
+        t, val = np.zeros(1), np.array([float(value)])
+    if spec.type == "discharge" and np.any(val + spec.offset < 0.0):
+        raise CaseError(f"{case.source}: {key}.offset: q + offset must be >= 0 (discharge "
+                        "into the domain)", key=f"{key}.offset")
+    return t, val + spec.offset
+
+
+def _condition(case: Case, spec, key: str) -> Boundary:
+    """The :class:`Boundary` of one side or segment specification."""
+    if isinstance(spec, str):
+        return Boundary(spec)
+    if spec.type in ("wall", "open"):
+        return Boundary(spec.type)
+    t, val = _series(case, spec, key)
+    if spec.type == "discharge" and np.any(val < 0.0):
+        raise CaseError(f"{case.source}: {key}.file: q must be >= 0 (discharge into the "
+                        "domain)", key=f"{key}.file")
+    return Boundary(spec.type, t, val, getattr(spec, "still_level", None))
 
 
 def build_boundaries(case: Case) -> dict[str, Boundary]:
     """Boundary objects for the four sides."""
-    out = {}
-    for side in SIDES:
-        spec = getattr(case.spec.boundaries, side)
-        if isinstance(spec, str):
-            out[side] = Boundary(spec)
-            continue
-        if spec.type in ("wall", "open"):
-            out[side] = Boundary(spec.type)
-            continue
-        value = spec.q if spec.type == "discharge" else spec.level
-        if isinstance(value, list):
-            t, val = np.array(value, dtype=float).T
-        else:
-            t, val = np.zeros(1), np.array([float(value)])
-        out[side] = Boundary(spec.type, t, val)
+    return {side: _condition(case, getattr(case.spec.boundaries, side), f"boundaries.{side}")
+            for side in SIDES}
+
+
+def build_segments(case: Case, grid: Grid) -> list[BoundarySegment]:
+    """The ``[[boundary_segments]]`` of a case (each must hold a boundary cell)."""
+    out = []
+    for k, spec in enumerate(case.spec.boundary_segments):
+        key = f"boundary_segments[{k}]"
+        if grid.one_dimensional and spec.side in ("south", "north"):
+            raise CaseError(f"{case.source}: {key}.side: a 1D case has walls on the south and "
+                            "north sides", key=f"{key}.side")
+        centres = grid.y if spec.side in ("west", "east") else grid.x
+        if not np.any((centres >= spec.from_) & (centres <= spec.to)):
+            raise CaseError(f"{case.source}: {key}: from {spec.from_} to {spec.to} m along the "
+                            f"{spec.side} side covers no cell centre", key=f"{key}.from")
+        out.append(BoundarySegment(spec.side, spec.from_, spec.to,
+                                   _condition(case, spec, key)))
     return out
 
 
@@ -155,7 +221,8 @@ def build_flow_model(case: Case) -> ShallowWaterModel:
                            riemann=p.riemann, eddy_viscosity=p.eddy_viscosity,
                            water_density=p.water_density, dry_depth=p.dry_depth)
     structures = build_structures(case)
-    model = ShallowWaterModel(grid, bed, params, build_boundaries(case), structures)
+    model = ShallowWaterModel(grid, bed, params, build_boundaries(case), structures,
+                              build_segments(case, grid))
     for k, s in enumerate(structures):
         if not (model.labels == k + 1).any():
             raise CaseError(f"{case.source}: structures[{k}].polygon: structure {s.name!r} "

@@ -131,7 +131,9 @@ def _item_name(data: dict | None, loc: tuple) -> str | None:
 
 def _case_error(exc: ValidationError, source: str, text: str | None,
                 data: dict | None = None) -> CaseError:
-    err = exc.errors()[0]
+    errors = exc.errors()
+    # a table given for a side fails the plain-string branch too: report the table's error
+    err = next((e for e in errors if not str(e["loc"][-1]).startswith("literal[")), errors[0])
     loc = _clean_loc(err["loc"])
     key = format_key(loc)
     msg = err["msg"]
@@ -154,8 +156,9 @@ def _clean_loc(loc: tuple) -> tuple:
     out = []
     for part in loc:
         if isinstance(part, str) and (
-            part in ("discharge", "level", "wall", "open") and out
-            and out[-1] in ("west", "east", "south", "north")
+            part in ("discharge", "level", "wall", "open", "wave") and out
+            and (out[-1] in ("west", "east", "south", "north")
+                 or (isinstance(out[-1], int) and out[:1] == ["boundary_segments"]))
         ):
             continue
         if isinstance(part, str) and ("[" in part or part.startswith("function-")):

@@ -108,6 +108,28 @@ class Circle(_Strict):
     radius: PositiveFloat
 
 
+class Solitary(_Strict):
+    """``solitary = { height, depth, crest_x | crest_y, direction }``: the shallow-water
+    solitary wave of height ``height`` (m) on still water of depth ``depth`` (m), crest at
+    ``crest_x`` (or ``crest_y`` for the y directions, m), moving in ``direction``."""
+
+    height: PositiveFloat
+    depth: PositiveFloat
+    crest_x: float | None = None
+    crest_y: float | None = None
+    direction: Literal["+x", "-x", "+y", "-y"] = "+x"
+
+    @model_validator(mode="after")
+    def _crest(self):
+        want = "crest_x" if self.direction.endswith("x") else "crest_y"
+        other = "crest_y" if want == "crest_x" else "crest_x"
+        if getattr(self, want) is None:
+            raise ValueError(f"direction {self.direction!r} needs {want}")
+        if getattr(self, other) is not None:
+            raise ValueError(f"direction {self.direction!r} takes {want}, not {other}")
+        return self
+
+
 class InitialRegion(_Strict):
     """``[[initial]]``: water in a region (whole domain where no region key is given)."""
 
@@ -121,6 +143,8 @@ class InitialRegion(_Strict):
     level_file: str | None = None
     u: float = 0.0
     v: float = 0.0
+    #: a solitary wave added on top of the region's still level
+    solitary: Solitary | None = None
 
     @field_validator("x")
     @classmethod
@@ -155,11 +179,29 @@ class InitialRegion(_Strict):
         return self
 
 
-class DischargeBoundary(_Strict):
+class _SeriesKeys(_Strict):
+    """A time series from a CSV file instead of inline values: ``file`` (relative to the case
+    file; first column time in s), ``column`` (default: the second) and ``offset`` (added to
+    the values, default 0)."""
+
+    file: str | None = None
+    column: str | None = None
+    offset: float = 0.0
+
+    def _one_source(self, key: str):
+        given = getattr(self, key) is not None
+        if given == (self.file is not None):
+            raise ValueError(f"give exactly one of {key}, file")
+        if self.column is not None and self.file is None:
+            raise ValueError("column needs file")
+        return self
+
+
+class DischargeBoundary(_SeriesKeys):
     """``{ type = "discharge", q = ... }``: unit discharge into the domain (m^2/s)."""
 
     type: Literal["discharge"]
-    q: Hydrograph
+    q: Hydrograph | None = None
 
     @field_validator("q")
     @classmethod
@@ -168,16 +210,20 @@ class DischargeBoundary(_Strict):
             _check_table(v, "q")
             if any(p[1] < 0 for p in v):
                 raise ValueError("q must be >= 0 (discharge into the domain)")
-        elif v < 0:
+        elif v is not None and v < 0:
             raise ValueError("q must be >= 0 (discharge into the domain)")
         return v
 
+    @model_validator(mode="after")
+    def _source(self):
+        return self._one_source("q")
 
-class LevelBoundary(_Strict):
-    """``{ type = "level", level = ... }``: prescribed water level (m)."""
+
+class LevelBoundary(_SeriesKeys):
+    """``{ type = "level", level = ... }``: prescribed water level (m, absolute)."""
 
     type: Literal["level"]
-    level: Hydrograph
+    level: Hydrograph | None = None
 
     @field_validator("level")
     @classmethod
@@ -186,6 +232,19 @@ class LevelBoundary(_Strict):
             _check_table(v, "level")
         return v
 
+    @model_validator(mode="after")
+    def _source(self):
+        return self._one_source("level")
+
+
+class WaveBoundary(LevelBoundary):
+    """``{ type = "wave", level = ... }``: an incoming long wave of prescribed level (m,
+    absolute); outgoing waves leave (characteristic, Flather-type side).  ``still_level``
+    (m, default: the first value of the series) is the level of still water at the side."""
+
+    type: Literal["wave"]
+    still_level: float | None = None
+
 
 class SimpleBoundary(_Strict):
     """``{ type = "wall" }`` or ``{ type = "open" }`` (same as the plain strings)."""
@@ -193,9 +252,10 @@ class SimpleBoundary(_Strict):
     type: Literal["wall", "open"]
 
 
+_Condition = DischargeBoundary | LevelBoundary | WaveBoundary | SimpleBoundary
 BoundarySpec = (
     Literal["wall", "open"]
-    | Annotated[DischargeBoundary | LevelBoundary | SimpleBoundary, Field(discriminator="type")]
+    | Annotated[_Condition, Field(discriminator="type")]
 )
 
 
@@ -206,6 +266,43 @@ class BoundariesSection(_Strict):
     east: BoundarySpec = "wall"
     south: BoundarySpec = "wall"
     north: BoundarySpec = "wall"
+
+
+class _SegmentKeys(_Strict):
+    """Where a ``[[boundary_segments]]`` entry lies: ``side`` and the coordinate along it,
+    ``from`` .. ``to`` (m; y on west/east, x on south/north)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+
+    side: Literal["west", "east", "south", "north"]
+    from_: float = Field(alias="from")
+    to: float
+
+    @model_validator(mode="after")
+    def _range(self):
+        if not self.to > self.from_:
+            raise ValueError(f"to ({self.to}) must be greater than from ({self.from_})")
+        return self
+
+
+class DischargeSegment(DischargeBoundary, _SegmentKeys):
+    """A discharge entering through part of a side."""
+
+
+class LevelSegment(LevelBoundary, _SegmentKeys):
+    """A prescribed level on part of a side."""
+
+
+class WaveSegment(WaveBoundary, _SegmentKeys):
+    """An incoming-wave condition on part of a side."""
+
+
+class SimpleSegment(SimpleBoundary, _SegmentKeys):
+    """A wall or open part of a side."""
+
+
+SegmentSpec = Annotated[DischargeSegment | LevelSegment | WaveSegment | SimpleSegment,
+                        Field(discriminator="type")]
 
 
 class Gauge(_Strict):
@@ -297,6 +394,7 @@ class CaseSchema(_Strict):
     bed: BedSection = BedSection(elevation=0.0)
     initial: list[InitialRegion] = Field(default_factory=list)
     boundaries: BoundariesSection = BoundariesSection()
+    boundary_segments: list[SegmentSpec] = Field(default_factory=list)
     gauges: list[Gauge] = Field(default_factory=list)
     structures: list[StructureSpec] = Field(default_factory=list)
     output: OutputSection = OutputSection()

@@ -293,11 +293,14 @@ class ShallowWaterModel:
             rate += 2.0 * dims * p.eddy_viscosity / self.grid.dx**2
         return cfl / rate if rate > 0.0 else np.inf
 
-    def _fill_ghosts(self) -> None:
+    def _fill_ghosts(self, dt: float) -> None:
+        """Ghost states of the prescribed sides, from their values at ``t + dt / 2`` (the time
+        of the MUSCL-Hancock fluxes, so a hydrograph enters without a half-step lag)."""
         p = self.parameters
+        t = self.time + 0.5 * dt
         for side, cells, bc in self._conditions:
             if bc.prescribed:
-                fill_prescribed_ghosts(side, bc, self.time, self._eta, self._qx, self._qy,
+                fill_prescribed_ghosts(side, bc, t, self._eta, self._qx, self._qy,
                                        self._z, p.gravity, p.dry_depth, self.datum, cells)
 
     def time_step(self, dt: float) -> StepStats:
@@ -341,7 +344,7 @@ class ShallowWaterModel:
         g = self.grid
         ws = self._ws
         two_d = not g.one_dimensional
-        self._fill_ghosts()
+        self._fill_ghosts(dt)
         if self.structures:
             # faces of structures in dry regions are skipped by the kernel: no stale forces
             ws.wall_x.fill(0.0)
