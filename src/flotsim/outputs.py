@@ -32,11 +32,11 @@ class GaugeOutput:
         self._writer = CsvWriter(path, GAUGE_HEADER)
 
     def write(self, model: Any) -> None:
-        flow = flow_of(model)
-        j, i = self.gauges.rows, self.gauges.cols
+        # sampled at the gauge cells only, not from whole-grid depth and velocity arrays
+        at = flow_of(model).sample_cells(self.gauges.rows, self.gauges.cols)
         self._writer.write_columns({
-            "time": model.time, "gauge": self.gauges.names, "depth": flow.depth[j, i],
-            "level": flow.level[j, i], "u": flow.u[j, i], "v": flow.v[j, i],
+            "time": model.time, "gauge": self.gauges.names, "depth": at["depth"],
+            "level": at["level"], "u": at["u"], "v": at["v"],
         })
 
     def close(self) -> None:

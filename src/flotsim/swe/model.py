@@ -251,6 +251,25 @@ class ShallowWaterModel:
         """Depth-averaged y velocity (m/s), shape (ny, nx); 0 in dry cells."""
         return self._velocity(self._qy)
 
+    def sample_cells(self, rows: np.ndarray, cols: np.ndarray) -> dict[str, np.ndarray]:
+        """Depth (m), level (m, absolute) and velocities (m/s) of the cells ``(rows, cols)``
+        only (the same values as the ``depth``, ``level``, ``u``, ``v`` views there, without
+        making the whole-grid arrays).
+
+        Parameters
+        ----------
+        rows, cols : (n,) int arrays
+            Interior cell indices ``j, i`` (0-based, unpadded).
+        """
+        j = np.asarray(rows, dtype=np.int64) + 1
+        i = np.asarray(cols, dtype=np.int64) + 1
+        h = np.maximum(self._eta[j, i] - self._z[j, i], 0.0)
+        wet = h > self.parameters.dry_depth
+        safe = np.where(wet, h, 1.0)
+        return {"depth": h, "level": self._eta[j, i] + self.datum,
+                "u": np.where(wet, self._qx[j, i] / safe, 0.0),
+                "v": np.where(wet, self._qy[j, i] / safe, 0.0)}
+
     @property
     def source_x(self) -> np.ndarray:
         """Writable x momentum source S_px (m^2/s^2), shape (ny, nx)."""
