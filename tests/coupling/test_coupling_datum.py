@@ -13,7 +13,7 @@ from flotsim.grid import Grid
 from flotsim.swe.boundaries import Boundary
 from flotsim.swe.model import ShallowWaterModel
 
-from ._flows import G, RHO, coupled, run
+from ._flows import RHO, G, coupled, run
 
 BODIES = [
     dict(name="box", shape="box", length=0.4, width=0.3, height=0.2, density=600.0, x=1.0,
