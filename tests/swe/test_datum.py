@@ -137,3 +137,40 @@ def test_hydrostatic_force_on_a_structure_far_from_zero(bed):
     push = 1000.0 * grid.dy * west[west > 0].sum()
     assert abs(push - 1000.0 * G * 0.5**2 / 2 * 1.0) <= 1e-12 * push
     assert np.max(np.abs(flow.structure_forces())) <= 1e-9
+
+
+@pytest.mark.parametrize("bed", [250.0, -30.0])
+def test_bed_and_level_files_far_from_zero_stay_at_rest(tmp_path, bed):
+    """A raster bed (a hill that emerges) and a raster initial level, with a level side."""
+    from flotsim.api import build_model
+    from flotsim.io.raster import write_esri_ascii
+
+    x = np.arange(0.1, 4.0, 0.2)
+    y = np.arange(0.1, 2.0, 0.2)
+    xx, yy = np.meshgrid(x, y)
+    write_esri_ascii(tmp_path / "bed.asc", x, y, bed + 0.6 * np.exp(-((xx - 2) ** 2)))
+    write_esri_ascii(tmp_path / "eta.asc", x, y, np.full(xx.shape, bed + 0.4))
+    (tmp_path / "case.toml").write_text(f"""
+[time]
+end = 2.0
+[grid]
+x = [0.0, 4.0]
+y = [0.0, 2.0]
+cell_size = 0.2
+[bed]
+file = "bed.asc"
+[[initial]]
+level_file = "eta.asc"
+[boundaries]
+west = {{ type = "level", level = {bed + 0.4} }}
+east = {{ type = "wave", level = {bed + 0.4} }}
+""")
+    from flotsim.case.load import load_case
+
+    flow = build_model(load_case(tmp_path / "case.toml"))
+    wet = flow.depth > 0
+    assert wet.any() and not wet.all()  # the hill top is dry
+    assert np.allclose(flow.level[wet], bed + 0.4, rtol=0, atol=1e-12)
+    run_to(flow, 2.0, 0.5)
+    assert np.max(np.abs(flow.level[wet] - (bed + 0.4))) <= 1e-11
+    assert np.max(np.abs(flow.u)) <= 1e-11 and np.max(np.abs(flow.v)) <= 1e-11
