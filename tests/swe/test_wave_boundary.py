@@ -95,5 +95,5 @@ def test_a_wave_side_in_2d_passes_an_oblique_outgoing_wave_mass_balance(bed):
     v0 = flow.volume
     run_to(flow, 40.0, 0.5)  # c = 4.4 m/s: the ring has left (100 m in 23 s)
     assert abs(flow.volume + flow.boundary_outflow - v0) <= 1e-10 * v0
-    # what remains: small (a level side would keep a large part of the ring in the box)
-    assert np.max(np.abs(flow.level - still)) < 0.1 * a
+    # what remains: 0.5 % of the hump's height (level sides in its place: 9 %)
+    assert np.max(np.abs(flow.level - still)) < 0.02 * a
