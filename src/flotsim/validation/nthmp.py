@@ -266,13 +266,14 @@ def monai_case(ctx: Context) -> list[Metric]:
 
 
 # --------------------------------------------------------------------------- Seaside
-def seaside_model(folder: Path, cell: float = 0.1, manning: float = SEASIDE_MANNING
-                  ) -> ShallowWaterModel:
+def seaside_model(folder: Path, cell: float = 0.1, manning: float = SEASIDE_MANNING,
+                  lag: float = SEASIDE_FORCING_LAG) -> ShallowWaterModel:
     """The Seaside set-up (forcing option 2 of the data README): the 5 cm basin grid
     ``seaside_full_elevation_5cm.asc`` from x = 5 m (block means of ``cell / 0.05`` cells),
     buildings as high bed, the incident wave ``incident_wave_x5m.csv`` + 0.97 m at the west
-    side (characteristic side, shifted by :data:`SEASIDE_FORCING_LAG`), walls on the other
-    sides, still water at 0.97 m seaward of the lidar edge (x < 32.5 m), the town dry."""
+    side (characteristic side, shifted ``lag`` s earlier, default
+    :data:`SEASIDE_FORCING_LAG`), walls on the other sides, still water at 0.97 m seaward of
+    the lidar edge (x < 32.5 m), the town dry."""
     raster = read_esri_ascii(folder / "seaside_full_elevation_5cm.asc")
     k = int(round(cell / raster.cellsize))
     if k < 1 or abs(k * raster.cellsize - cell) > 1e-9:
@@ -285,7 +286,7 @@ def seaside_model(folder: Path, cell: float = 0.1, manning: float = SEASIDE_MANN
     ny, nx = bed.shape
     grid = Grid(x0, x0 + nx * cell, y0, y0 + ny * cell, cell)
     t, eta = read_time_series(folder / "incident_wave_x5m.csv", "eta_m", SEASIDE_STILL)
-    west = Boundary("wave", t - SEASIDE_FORCING_LAG, eta, still_level=SEASIDE_STILL)
+    west = Boundary("wave", t - lag, eta, still_level=SEASIDE_STILL)
     model = ShallowWaterModel(grid, bed, SWEParameters(manning=manning), {"west": west})
     xx, _ = grid.centres()
     model.set_state(np.where(xx < 32.5, SEASIDE_STILL, bed))
@@ -325,9 +326,10 @@ class SeasideResult:
 
 
 def run_seaside(folder: Path, cell: float = 0.1, cfl: float = 0.5,
-                manning: float = SEASIDE_MANNING) -> SeasideResult:
+                manning: float = SEASIDE_MANNING, lag: float = SEASIDE_FORCING_LAG
+                ) -> SeasideResult:
     """Run the Seaside set-up to 40 s, recording every gauge of the data set."""
-    model = seaside_model(folder, cell, manning)
+    model = seaside_model(folder, cell, manning, lag)
     table = seaside_gauges(folder)
     rec = PointSeries.at(model, table[["x_m", "y_m"]].to_numpy(dtype=float))
     steps = run_recording(model, SEASIDE_END, cfl, rec.sample)
