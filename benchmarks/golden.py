@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from flotsim.coupling import CoupledModel, CouplingParams
-from flotsim.dem import SHAPE_DISC, BodyState, DemParams, Walls, advance, stable_substep
+from flotsim.dem import BodyState, DemParams, advance, stable_substep
 from flotsim.grid import Grid
 from flotsim.swe.boundaries import Boundary
 from flotsim.swe.model import ShallowWaterModel, SWEParameters

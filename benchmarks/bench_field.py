@@ -1,0 +1,92 @@
+"""Field-scale two-way coupling: the valley flood with hundreds of parked cars.
+
+Runs :class:`flotsim.scenarios.valley.ValleyFlood` (a 600 x 400 m valley at +250 m, a dam-break
+reservoir, cars of several densities with random positions and headings on dry ground) in
+two-way and in one-way coupling and prints, for each: steps, wall time, the smallest stable
+time step (the CFL and body-Courant step, not clipped to the end time), mass error, the
+exchange residual of the momentum ledger, and how often the exchange bound acted.
+
+    python benchmarks/bench_field.py                       # 100 and 1000 cars, 2 m cells, 60 s
+    python benchmarks/bench_field.py --cars 300 --cell 1 --end 30
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import time
+
+import numpy as np
+
+from flotsim.scenarios.valley import ValleyFlood
+
+
+def scenario(cars: int, cell: float, two_way: bool, seed: int) -> ValleyFlood:
+    """A parking area sized for ``cars`` (about 30 m^2 per car)."""
+    side = math.sqrt(30.0 * cars)
+    x0, y0 = 240.0, 200.0 - 0.5 * min(side, 260.0)
+    width = min(side, 260.0)
+    length = 30.0 * cars / width
+    return ValleyFlood(cars=cars, cell_size=cell, two_way=two_way, seed=seed,
+                       densities=(150.0, 300.0, 500.0, 700.0),
+                       x_range=(x0, x0 + length), y_range=(y0, y0 + width))
+
+
+def run(sc: ValleyFlood, end: float) -> dict:
+    model = sc.build()
+    flow = model.flow
+    v0 = flow.volume
+    start_x = model.bodies.x.copy()
+    dt_min = math.inf
+    steps = 0
+    grounded = refloated = 0
+    was = None
+    t0 = time.perf_counter()
+    while model.time < end:
+        dt = model.max_time_step(0.5)
+        dt_min = min(dt_min, dt)
+        model.time_step(min(dt, end - model.time))
+        steps += 1
+        g = model.last_forces.grounded & model.bodies.active
+        if was is not None:
+            refloated += int(np.sum(was & ~g & model.bodies.active))
+        grounded += int(g.sum())
+        was = g
+    wall = time.perf_counter() - t0
+    led = model.momentum_ledger()
+    fluid = np.abs(led["fluid_impulse_on_bodies"]).sum()
+    return {"steps": steps, "wall_s": wall, "dt_min_s": dt_min,
+            "mass_error": abs(flow.volume - v0 + flow.boundary_outflow) / v0,
+            "exchange_residual": led["relative_exchange_residual"],
+            "limited_share_of_impulse": (np.abs(led["exchange_limited_impulse"]).sum() / fluid
+                                         if fluid else 0.0),
+            "limited_body_steps": led["exchange_limited_body_steps"],
+            "refloat_events": refloated,
+            "moved_over_20m": int(np.sum(np.abs(model.bodies.x - start_x) > 20.0)),
+            "max_flow_speed": float(np.hypot(flow.u, flow.v).max()),
+            "phases_s": {k: round(v, 2) for k, v in model.phase_seconds.items()}}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cars", type=int, nargs="+", default=[100, 1000])
+    ap.add_argument("--cell", type=float, default=2.0)
+    ap.add_argument("--end", type=float, default=60.0)
+    ap.add_argument("--seed", type=int, default=2026)
+    args = ap.parse_args()
+    print(f"machine: {platform.processor() or platform.machine()}, python "
+          f"{platform.python_version()}")
+    run(scenario(4, 8.0, True, 1), 2.0)  # compile outside the timings
+    for cars in args.cars:
+        figures = {}
+        for two_way in (True, False):
+            figures[two_way] = run(scenario(cars, args.cell, two_way, args.seed), args.end)
+            label = "two-way" if two_way else "one-way"
+            print(f"{cars} cars, {args.cell} m cells, {args.end} s, {label}: {figures[two_way]}")
+        ratio = figures[False]["dt_min_s"] / figures[True]["dt_min_s"]
+        print(f"{cars} cars: smallest stable step one-way / two-way = {ratio:.3f}")
+
+
+if __name__ == "__main__":
+    main()
