@@ -2,6 +2,7 @@
 
     python benchmarks/golden.py record DIR     # before a change (e.g. in a worktree of main)
     python benchmarks/golden.py compare DIR    # after it: exit 1 if any array differs
+    python benchmarks/golden.py compare DIR coupled   # only some of the runs
 
 Three runs, each saved as one ``.npz`` of arrays:
 
@@ -16,18 +17,29 @@ Three runs, each saved as one ``.npz`` of arrays:
 
 from __future__ import annotations
 
+import atexit
 import math
+import os
+import shutil
 import sys
+import tempfile
 from pathlib import Path
 
-import numpy as np
+# Every invocation compiles the kernels afresh into a private cache: code loaded from Numba's
+# cache can differ in the last bits from code compiled in the process (LLVM inlines and
+# contracts across functions differently), and the chaotic coupled run amplifies that.
+_CACHE = tempfile.mkdtemp(prefix="flotsim-golden-")
+os.environ["NUMBA_CACHE_DIR"] = _CACHE
+atexit.register(shutil.rmtree, _CACHE, True)
 
-from flotsim.coupling import CoupledModel, CouplingParams
-from flotsim.dem import BodyState, DemParams, advance, stable_substep
-from flotsim.grid import Grid
-from flotsim.swe.boundaries import Boundary
-from flotsim.swe.model import ShallowWaterModel, SWEParameters
-from flotsim.swe.structures import Structure
+import numpy as np  # noqa: E402
+
+from flotsim.coupling import CoupledModel, CouplingParams  # noqa: E402
+from flotsim.dem import BodyState, DemParams, advance, stable_substep  # noqa: E402
+from flotsim.grid import Grid  # noqa: E402
+from flotsim.swe.boundaries import Boundary  # noqa: E402
+from flotsim.swe.model import ShallowWaterModel, SWEParameters  # noqa: E402
+from flotsim.swe.structures import Structure  # noqa: E402
 
 BODY_FIELDS = ("x", "y", "heading", "u", "v", "omega", "active")
 
@@ -106,14 +118,15 @@ RUNS = {"coupled": coupled, "flow": flow, "packing": packing}
 
 
 def main(argv: list[str]) -> int:
-    if len(argv) != 2 or argv[0] not in ("record", "compare"):
+    if len(argv) < 2 or argv[0] not in ("record", "compare") or not set(argv[2:]) <= set(RUNS):
         print(__doc__)
         return 2
     mode, folder = argv[0], Path(argv[1])
+    names = argv[2:] or list(RUNS)
     folder.mkdir(parents=True, exist_ok=True)
     failed = 0
-    for name, make in RUNS.items():
-        arrays = make()
+    for name in names:
+        arrays = RUNS[name]()
         path = folder / f"{name}.npz"
         if mode == "record":
             np.savez(path, **arrays)
