@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from flotsim.coupling.bundles import BodyArrays, Entries, body_arrays
 from flotsim.coupling.exchange import limit_exchange, reduced_mass
-from flotsim.coupling.sampling import flow_arrays
 from flotsim.coupling.spreading import (
     footprint_counts,
     footprint_water,
@@ -18,15 +18,23 @@ from flotsim.grid import Grid
 from flotsim.swe.model import ShallowWaterModel
 
 
+def _bodies(mass, u, v):
+    """Body bundle with the fields the exchange bound reads (the rest are placeholders)."""
+    n = mass.shape[0]
+    z = np.zeros(n)
+    return BodyArrays(np.zeros(n, np.int64), np.zeros((n, 3)), z, z, z, u, v, z, mass, z, z, z,
+                      np.ones(n, bool))
+
+
 def _limit(force, mass, w, water, dt=0.1, one_d=False, two_way=True):
     force = np.array(force, dtype=float).reshape(-1, 2)
     n = force.shape[0]
     torque = np.ones(n)
     removed = np.zeros(2)
     w = np.array(w, dtype=float).reshape(-1, 2)
-    count = limit_exchange(force, torque, np.full(n, mass), w[:, 0].copy(), w[:, 1].copy(),
-                           np.array(water, dtype=float).reshape(-1, 3), np.ones(n, bool), dt,
-                           one_d, two_way, removed)
+    bodies = _bodies(np.full(n, mass), w[:, 0].copy(), w[:, 1].copy())
+    count = limit_exchange(force, torque, bodies, np.array(water, dtype=float).reshape(-1, 3),
+                           dt, one_d, two_way, removed)
     return force, torque, removed, count
 
 
@@ -59,8 +67,8 @@ def test_projection_onto_the_thales_disc_random():
     dt = 0.05
     out = force.copy()
     torque = np.ones(n)
-    limit_exchange(out, torque, m, w[:, 0].copy(), w[:, 1].copy(), water, np.ones(n, bool),
-                   dt, False, True, np.zeros(2))
+    limit_exchange(out, torque, _bodies(m, w[:, 0].copy(), w[:, 1].copy()), water, dt, False,
+                   True, np.zeros(2))
     mu = 1.0 / (1.0 / m + 1.0 / big)
     r = water[:, 1:] - w
     r_new = r - out * dt / mu[:, None]
@@ -85,7 +93,7 @@ def test_one_way_uses_the_body_mass_and_1d_uses_x_only():
 
 
 def _water_under(bodies, flow):
-    fa = flow_arrays(flow)
+    fa = flow.padded
     b = BodyState.from_bodies(bodies)
     counts = footprint_counts(b.shape, b.dims, b.active, min(fa.dx, fa.dy), 16)
     cap = 4 * int(np.sum(counts[:, 0] * counts[:, 1])) + 1
@@ -94,11 +102,10 @@ def _water_under(bodies, flow):
     start = np.zeros(b.n + 1, dtype=np.int64)
     water = np.zeros((b.n, 3))
     cw = np.zeros(fa.eta.size)
-    footprint_water(fa.eta, fa.z, fa.qx, fa.qy, fa.kind, fa.x0, fa.y0, fa.dx, fa.dy, fa.nx,
-                    fa.ny, fa.one_dimensional, 1e-4, b.shape, b.dims, b.x, b.y, b.heading,
-                    b.active, counts, 1000.0, touched, share, start, water, cw)
+    footprint_water(fa, body_arrays(b), counts, 1e-4, 1000.0,
+                    Entries(touched, share, start, water, cw))
     assert np.all(cw == 0.0)
-    return touched, share, start, water
+    return touched, share, start, water, cw
 
 
 def test_footprint_water_mass_shares_and_velocity():
@@ -112,7 +119,7 @@ def test_footprint_water_mass_shares_and_velocity():
                    x=110.3, y=-5.2, heading=0.3),
               dict(name="chip", shape="disc", radius=0.1, thickness=0.05, density=500.0,
                    x=130.5, y=2.5)]
-    touched, share, start, water = _water_under(bodies, flow)
+    touched, share, start, water, cw = _water_under(bodies, flow)
     for i in range(2):
         np.testing.assert_allclose(share[start[i]:start[i + 1]].sum(), 1.0, rtol=1e-14)
     np.testing.assert_allclose(water[:, 1], 1.5, rtol=1e-13)
@@ -124,11 +131,11 @@ def test_footprint_water_mass_shares_and_velocity():
     # the exchange mass is what it says: an impulse J spread this way changes the velocity
     # of the cell that changes most by exactly J / M
     force = np.array([[3.0e3, -1.0e3], [2.0, 1.0]])
-    sx = np.zeros_like(flow._eta)
-    sy = np.zeros_like(flow._eta)
-    spread_counter_forces(force, np.ones(2, bool), False, touched, share, start, 1000.0,
-                          grid.dx * grid.dy, sx, sy)
-    hh = flow._eta - flow._z
+    spread_counter_forces(force, np.ones(2, bool), Entries(touched, share, start, water, cw),
+                          1000.0, flow.padded)
+    sx = flow.padded.source_x
+    sy = flow.padded.source_y
+    hh = flow.padded.eta - flow.padded.z
     for i, lo, hi in ((0, 0, start[1]), (1, start[1], start[2])):
         cells = np.unique(touched[lo:hi])
         du = np.hypot(sx.ravel()[cells], sy.ravel()[cells]) / hh.ravel()[cells]
@@ -142,10 +149,10 @@ def test_thin_layer_gets_a_thin_share():
     xx, _ = grid.centres()
     flow = ShallowWaterModel(grid, 250.0 + 0.0 * xx)
     flow.set_state(np.where(xx < 5.0, 250.5, 250.0005))
-    touched, share, start, water = _water_under(
+    touched, share, start, water, _ = _water_under(
         [dict(name="car", shape="box", length=4.0, width=1.8, height=1.5, density=300.0,
               x=5.0, y=2.0)], flow)
-    hc = flow._eta.ravel()[touched[:start[1]]] - flow._z.ravel()[touched[:start[1]]]
+    hc = flow.padded.eta.ravel()[touched[:start[1]]] - flow.padded.z.ravel()[touched[:start[1]]]
     thin = hc < 0.01
     assert thin.any() and (~thin).any()
     assert share[:start[1]][thin].sum() < 0.01

@@ -44,7 +44,7 @@ import math
 
 from numba import njit
 
-from flotsim.swe.kernels import HOT as COMPILE
+from flotsim._jit import HOT as COMPILE
 
 __all__ = ["limit_exchange", "reduced_mass"]
 
@@ -61,7 +61,7 @@ def reduced_mass(m, water_mass, two_way):
 
 
 @njit(**COMPILE)
-def limit_exchange(force, torque, mass, u, v, water, active, dt, one_d, two_way, removed):
+def limit_exchange(force, torque, bodies, water, dt, one_d, two_way, removed):
     """Bound every body's fluid impulse ``J = F dt`` to ``B(mu r / 2, mu |r| / 2)`` in place.
 
     Parameters
@@ -70,12 +70,11 @@ def limit_exchange(force, torque, mass, u, v, water, active, dt, one_d, two_way,
         Fluid force on each body (N), held over the step; limited in place.
     torque : ndarray, shape (n,)
         Yaw torque (N m), scaled in place by the factor of the force magnitude.
-    mass, u, v : ndarray, shape (n,)
-        Body masses (kg) and velocities (m/s).
+    bodies : BodyArrays
+        The bodies (mass (kg), velocities u, v (m/s) and active are read).
     water : ndarray, shape (n, 3)
         Exchange mass ``M`` (kg) and mean velocity ``U`` (m/s, x and y) of the water under
         each body (:func:`flotsim.coupling.spreading.footprint_water`).
-    active : ndarray of bool, shape (n,)
     dt : float
         Flow step (s), > 0.
     one_d : bool
@@ -90,6 +89,10 @@ def limit_exchange(force, torque, mass, u, v, water, active, dt, one_d, two_way,
     int
         Number of bodies whose impulse was limited.
     """
+    mass = bodies.mass
+    u = bodies.u
+    v = bodies.v
+    active = bodies.active
     n_limited = 0
     removed[0] = 0.0
     removed[1] = 0.0

@@ -57,6 +57,9 @@ import numpy as np
 from numba import njit, prange
 from numpy.typing import NDArray
 
+from flotsim._jit import HOT as COMPILE
+from flotsim._jit import serial_twin
+from flotsim.coupling.bundles import ForceLaw, ForceOut, body_arrays
 from flotsim.coupling.sampling import FlowArrays, sample_point
 from flotsim.dem import SHAPE_CYLINDER, SHAPE_DISC, BodyState
 from flotsim.dem.shapes import footprint_scalar as _footprint
@@ -64,7 +67,6 @@ from flotsim.dem.shapes import height_scalar as _height
 from flotsim.dem.shapes import ray_through_box
 from flotsim.dem.shapes import segment_area_scalar as _segment_area
 from flotsim.dem.shapes import volume_below_scalar as _volume_below
-from flotsim.swe.kernels import HOT as COMPILE
 
 __all__ = ["FluidForces", "body_height", "face_geometry", "face_ray", "fluid_forces",
            "force_kernel"]
@@ -163,11 +165,10 @@ def face_ray(code, d0, d1, d2, strip, dbx, dby, nbx, nby, k, n_pts):
 
 
 @njit(inline="always", **COMPILE)
-def _wetted(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, px, py, z_bottom,
-            top):
-    """Wetted height (m) of a face at a point and the flow velocity there."""
-    e, b, uu, vv, w = sample_point(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
-                                   px, py)
+def _wetted(flow, px, py, z_bottom, top):
+    """Wetted height ``s = clip(eta(p) - z_bottom, 0, top)`` (m) of a face at point ``p`` and
+    the flow velocity there (0 where the point is dry)."""
+    e, b, uu, vv, w = sample_point(flow, px, py)
     if w <= 0.0:
         return 0.0, 0.0, 0.0
     s = e - z_bottom
@@ -179,9 +180,10 @@ def _wetted(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, px, py, 
 
 
 @njit(**COMPILE)
-def _hydrostatic(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
-                 code, d0, d1, d2, xc, yc, th, ex, ey, n_pts, z_bottom, top, s_c, half_rg):
-    """Hydrostatic force along ``(ex, ey)`` (N) and its yaw torque (N m) from strip rays."""
+def _hydrostatic(flow, code, d0, d1, d2, xc, yc, th, ex, ey, n_pts, z_bottom, top, s_c,
+                 half_rg):
+    """Hydrostatic force along ``(ex, ey)``, ``sum_k rho g (s_B^2 - s_F^2) b_k / 2`` (N) over
+    the strip rays ``k``, and its yaw torque (N m)."""
     strip, dbx, dby, nbx, nby = face_geometry(code, d0, d1, d2, th, ex, ey, n_pts)
     fac = _area_factor(code, d0, d1, th, ex, ey, s_c) * strip * half_rg
     nx_ = -ey
@@ -192,10 +194,8 @@ def _hydrostatic(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
         off, t_in, t_out = face_ray(code, d0, d1, d2, strip, dbx, dby, nbx, nby, k, n_pts)
         px = xc + off * nx_
         py = yc + off * ny_
-        sb, _, _ = _wetted(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
-                           px + t_in * ex, py + t_in * ey, z_bottom, top)
-        sf, _, _ = _wetted(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
-                           px + t_out * ex, py + t_out * ey, z_bottom, top)
+        sb, _, _ = _wetted(flow, px + t_in * ex, py + t_in * ey, z_bottom, top)
+        sf, _, _ = _wetted(flow, px + t_out * ex, py + t_out * ey, z_bottom, top)
         df = (sb - sf) * (sb + sf) * fac
         f += df
         tq += off * df
@@ -203,63 +203,69 @@ def _hydrostatic(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
 
 
 @njit(**COMPILE)
-def _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
-                shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
-                active, inv_water, n_pts, rho, g, beta, c_dyn, dt,
-                force, torque, dynamic, bed_load, grounded, immersion, depth):
-    """Fluid force, torque, bed load and grounding of body ``i`` (see the module docstring)."""
+def _body_force(i, flow, bodies, inv_water, law, out):
+    """Fluid force, torque, bed load and grounding of body ``i`` (see the module docstring):
+    ``F = sum_faces rho g (s_B^2 - s_F^2) b / 2 + a_t sum_strips c rho q |q| s b``."""
+    one_d = flow.one_dimensional
+    force = out.force
+    dynamic = out.dynamic
     force[i, 0] = 0.0
     force[i, 1] = 0.0
     dynamic[i, 0] = 0.0
     dynamic[i, 1] = 0.0
-    torque[i] = 0.0
-    bed_load[i] = 0.0
-    grounded[i] = False
-    immersion[i] = 0.0
-    depth[i] = 0.0
-    if not active[i]:
+    out.torque[i] = 0.0
+    out.bed_load[i] = 0.0
+    out.grounded[i] = False
+    out.immersion[i] = 0.0
+    out.depth[i] = 0.0
+    if not bodies.active[i]:
         return
-    code = shape[i]
+    rho = law.rho
+    g = law.g
+    beta = law.beta
+    n_pts = law.n_pts
+    dt = law.dt
+    mass = bodies.mass[i]
+    dims = bodies.dims
+    code = bodies.shape[i]
     d0 = dims[i, 0]
     d1 = dims[i, 1]
     d2 = dims[i, 2]
     top = _height(code, d0, d1, d2)
-    xc = x[i]
-    yc = y[i]
-    th = heading[i]
-    eta_c, bed_c, uc, vc, wet_c = sample_point(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny,
-                                               one_d, h_dry, xc, yc)
+    xc = bodies.x[i]
+    yc = bodies.y[i]
+    th = bodies.heading[i]
+    draft = bodies.draft[i]
+    eta_c, bed_c, uc, vc, wet_c = sample_point(flow, xc, yc)
     h_c = eta_c - bed_c if wet_c > 0.0 else 0.0
     if h_c < 0.0:
         h_c = 0.0
-    depth[i] = h_c
-    floats = density[i] < rho and h_c >= draft[i]
+    out.depth[i] = h_c
+    floats = bodies.density[i] < rho and h_c >= draft
     if floats:
-        z_bottom = eta_c - draft[i]
+        z_bottom = eta_c - draft
     else:
         z_bottom = bed_c
-        grounded[i] = True
-        load = g * (mass[i] - rho * _volume_below(code, d0, d1, d2, min(h_c, draft[i])))
-        bed_load[i] = load if load > 0.0 else 0.0
+        out.grounded[i] = True
+        load = g * (mass - rho * _volume_below(code, d0, d1, d2, min(h_c, draft)))
+        out.bed_load[i] = load if load > 0.0 else 0.0
     s_c = min(max(eta_c - z_bottom, 0.0), top) if wet_c > 0.0 else 0.0
-    immersion[i] = s_c
+    out.immersion[i] = s_c
     half_rg = 0.5 * rho * g
     # ---- hydrostatic part: x rays (and y rays in 2D)
-    fx, tqx = _hydrostatic(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
-                           code, d0, d1, d2, xc, yc, th, 1.0, 0.0, n_pts, z_bottom, top, s_c,
-                           half_rg)
+    fx, tqx = _hydrostatic(flow, code, d0, d1, d2, xc, yc, th, 1.0, 0.0, n_pts, z_bottom, top,
+                           s_c, half_rg)
     fy = 0.0
     tqy = 0.0
     if not one_d:
-        fy, tqy = _hydrostatic(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
-                               code, d0, d1, d2, xc, yc, th, 0.0, 1.0, n_pts, z_bottom, top,
-                               s_c, half_rg)
+        fy, tqy = _hydrostatic(flow, code, d0, d1, d2, xc, yc, th, 0.0, 1.0, n_pts, z_bottom,
+                               top, s_c, half_rg)
     # a force F e at c + o n + t e (n = (-e_y, e_x)) has the torque o (n x e) F = -o F
     tq = -tqx - tqy
     # ---- dynamic part along the relative flow at the centre
-    wu = u[i]
-    wv = 0.0 if one_d else v[i]
-    om = 0.0 if one_d else omega[i]
+    wu = bodies.u[i]
+    wv = 0.0 if one_d else bodies.v[i]
+    om = 0.0 if one_d else bodies.omega[i]
     rx = beta * uc - wu
     ry = 0.0 if one_d else beta * vc - wv
     rn = math.sqrt(rx * rx + ry * ry)
@@ -273,7 +279,7 @@ def _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
         ex = -1.0 if rx < 0.0 else 1.0
         ey = 0.0
     strip, dbx, dby, nbx, nby = face_geometry(code, d0, d1, d2, th, ex, ey, n_pts)
-    fac = _area_factor(code, d0, d1, th, ex, ey, s_c) * strip * c_dyn * rho
+    fac = _area_factor(code, d0, d1, th, ex, ey, s_c) * strip * law.c_dyn * rho
     pd = 0.0  # dynamic force along e
     td = 0.0  # dynamic torque
     gain = 0.0  # sum over strips of d(force)/d(velocity)
@@ -284,8 +290,7 @@ def _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
             t = t_in if side == 0 else t_out
             px = xc - off * ey + t * ex
             py = yc + off * ex + t * ey
-            s, uu, vv = _wetted(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
-                                px, py, z_bottom, top)
+            s, uu, vv = _wetted(flow, px, py, z_bottom, top)
             if s <= 0.0:
                 continue
             qrx = beta * uu - (wu - om * (py - yc))
@@ -302,8 +307,8 @@ def _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
             gain_rot += slope * lever * lever
     # two bodies relax towards each other: the body (mass m) and, in two-way coupling, the
     # water it exchanges momentum with (inv_water = 1 / M, 0 in one-way coupling)
-    a_t = 1.0 / (1.0 + 0.5 * gain * dt * (1.0 / mass[i] + inv_water[i]))
-    a_r = 1.0 / (1.0 + 0.5 * gain_rot * dt / inertia[i])
+    a_t = 1.0 / (1.0 + 0.5 * gain * dt * (1.0 / mass + inv_water[i]))
+    a_r = 1.0 / (1.0 + 0.5 * gain_rot * dt / bodies.inertia[i])
     dyn_x = a_t * pd * ex
     dyn_y = a_t * pd * ey
     if one_d:
@@ -314,69 +319,32 @@ def _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
     dynamic[i, 1] = dyn_y
     force[i, 0] = fx + dyn_x
     force[i, 1] = fy + dyn_y
-    torque[i] = tq + a_r * td
-
-
-@njit(**COMPILE)
-def force_kernel_serial(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
-                        shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
-                        active, inv_water, n_pts, rho, g, beta, c_dyn, dt,
-                        force, torque, dynamic, bed_load, grounded, immersion, depth):
-    """:func:`force_kernel` in one thread (faster for a few bodies)."""
-    for i in range(x.shape[0]):
-        _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
-                    shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
-                    active, inv_water, n_pts, rho, g, beta, c_dyn, dt,
-                    force, torque, dynamic, bed_load, grounded, immersion, depth)
+    out.torque[i] = tq + a_r * td
 
 
 @njit(parallel=True, **COMPILE)
-def force_kernel(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
-                 shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
-                 active, inv_water, n_pts, rho, g, beta, c_dyn, dt,
-                 force, torque, dynamic, bed_load, grounded, immersion, depth):
-    """Fluid force and torque on every active body for a flow step ``dt`` (see module doc).
+def force_kernel(flow, bodies, inv_water, law, out):
+    """Fluid force and torque on every active body for a flow step ``law.dt`` (module doc).
 
     Parameters
     ----------
-    eta, z, qx, qy, kind : ndarray, shape (ny + 2, nx + 2)
-        Padded flow state (:class:`flotsim.coupling.sampling.FlowArrays`).
-    x0, y0, dx, dy : float
-        Grid origin and cell sizes (m).
-    nx, ny : int
-    one_d : bool
-        1D run: forces along x only, no torque.
-    h_dry : float
-        Dry depth (m).
-    shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft, active :
-        Body arrays (:class:`flotsim.dem.BodyState`), shape (n,) or (n, 3).
+    flow : PaddedState
+        The padded flow state (``ShallowWaterModel.padded``).
+    bodies : BodyArrays
+        The bodies (:func:`body_arrays`).
     inv_water : ndarray, shape (n,)
         Inverse exchange mass 1 / M (1/kg) of the water under each body
         (:func:`flotsim.coupling.spreading.footprint_water`); 0 in one-way coupling.
-    n_pts : int
-        Sample points per face.
-    rho, g : float
-        Water density (kg/m^3), gravity (m/s^2).
-    beta : float
-        Surface-velocity factor.
-    c_dyn : float
-        Dynamic-pressure coefficient (1 for Eq. 5, C_d / 2 for the drag law).
-    dt : float
-        Flow step (s) over which the force is held.
-    force, dynamic : ndarray, shape (n, 2)
-        Out: total and dynamic force (N).
-    torque, bed_load : ndarray, shape (n,)
-        Out: yaw torque (N m), bed normal load (N).
-    grounded : ndarray of bool, shape (n,)
-        Out.
-    immersion, depth : ndarray, shape (n,)
-        Out: immersed height and centre depth (m).
+    law : ForceLaw
+        Scalars of the force law.
+    out : ForceOut
+        Written: forces, torques, bed loads, grounding, immersion and depth of every body.
     """
-    for i in prange(x.shape[0]):
-        _body_force(i, eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry,
-                    shape, dims, x, y, heading, u, v, omega, mass, inertia, density, draft,
-                    active, inv_water, n_pts, rho, g, beta, c_dyn, dt,
-                    force, torque, dynamic, bed_load, grounded, immersion, depth)
+    for i in prange(bodies.x.shape[0]):
+        _body_force(i, flow, bodies, inv_water, law, out)  # bundles intact to a serial kernel
+
+
+force_kernel_serial = serial_twin(force_kernel, "force_kernel_serial")
 
 
 #: bodies from which the parallel kernel pays for its thread start-up (below, one thread
@@ -423,22 +391,15 @@ def fluid_forces(state: BodyState, flow: FlowArrays, *, water_density: float, gr
     FluidForces
     """
     n = state.n
-    force = np.empty((n, 2))
-    dynamic = np.empty((n, 2))
-    torque = np.empty(n)
-    load = np.empty(n)
-    grounded = np.empty(n, dtype=np.bool_)
-    immersion = np.empty(n)
-    depth = np.empty(n)
+    out = ForceOut(force=np.empty((n, 2)), torque=np.empty(n), dynamic=np.empty((n, 2)),
+                   bed_load=np.empty(n), grounded=np.empty(n, dtype=np.bool_),
+                   immersion=np.empty(n), depth=np.empty(n))
     inv_water = np.zeros(n) if inv_water_mass is None else inv_water_mass
+    law = ForceLaw(int(samples), float(water_density), float(gravity), float(beta),
+                   float(dynamic_coefficient), float(dt))
     kernel = force_kernel if n >= PARALLEL_BODIES else force_kernel_serial
-    kernel(flow.eta, flow.z, flow.qx, flow.qy, flow.kind, flow.x0, flow.y0, flow.dx,
-           flow.dy, flow.nx, flow.ny, flow.one_dimensional, flow.dry_depth,
-           state.shape, state.dims, state.x, state.y, state.heading, state.u, state.v,
-           state.omega, state.mass, state.inertia, state.density, state.draft,
-           state.active, inv_water, int(samples), float(water_density), float(gravity),
-           float(beta),
-           float(dynamic_coefficient), float(dt),
-           force, torque, dynamic, load, grounded, immersion, depth)
+    kernel(flow, body_arrays(state), inv_water, law, out)
+    force, torque, load, grounded = out.force, out.torque, out.bed_load, out.grounded
+    immersion, depth, dynamic = out.immersion, out.depth, out.dynamic
     return FluidForces(force=force, torque=torque, bed_load=load, grounded=grounded,
                        immersion=immersion, depth=depth, dynamic=dynamic)

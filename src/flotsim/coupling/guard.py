@@ -16,13 +16,29 @@ so a contact can only start in a step that is sub-stepped.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from flotsim.dem.kernels import closest_points
 
-__all__ = ["contacts_possible", "segment_gap", "travel_bound"]
+__all__ = ["Capsules", "contacts_possible", "segment_gap", "travel_bound"]
+
+
+class Capsules(NamedTuple):
+    """Plan-view capsules of the bodies, each (n,): centres ``x, y`` (m), bounding radius
+    ``reach`` (m), ``heading`` (rad), capsule ``half_length`` and ``radius`` (m), the capsule
+    axis' ``axis_offset`` from the heading (rad) and ``active``."""
+
+    x: np.ndarray
+    y: np.ndarray
+    reach: np.ndarray
+    heading: np.ndarray
+    half_length: np.ndarray
+    radius: np.ndarray
+    axis_offset: np.ndarray
+    active: np.ndarray
 
 
 @njit(cache=True)
@@ -54,19 +70,17 @@ def segment_gap(p1x, p1y, q1x, q1y, p2x, p2y, q2x, q2y):
 
 
 @njit(cache=True)
-def contacts_possible(x, y, reach, move, active, wall_pos, wall_closed, boxes, margin,
-                      heading, half_length, radius, axis_offset):
+def contacts_possible(caps, move, wall_pos, wall_closed, boxes, margin):
     """Whether any body may touch another body, a solid side or a structure within the step.
 
     Parameters
     ----------
-    x, y : ndarray, shape (n,)
-        Body centres (m).
-    reach : ndarray, shape (n,)
-        Bounding radius of each body's plan-view capsule (m).
+    caps : Capsules
+        The bodies' plan-view capsules: centres ``x, y`` (m), bounding radius ``reach`` (m),
+        ``heading``, ``half_length``, ``radius`` (m) and ``axis_offset`` (rad), ``active``.
+        Bodies whose bounding circles meet are compared capsule to capsule.
     move : ndarray, shape (n,)
         Travel bound over the step (m), from :func:`travel_bound`.
-    active : ndarray of bool, shape (n,)
     wall_pos : ndarray, shape (4,)
         x_min, x_max, y_min, y_max (m).
     wall_closed : ndarray of bool, shape (4,)
@@ -75,9 +89,6 @@ def contacts_possible(x, y, reach, move, active, wall_pos, wall_closed, boxes, m
         Bounding boxes of the structures (x_min, x_max, y_min, y_max), m.
     margin : float
         Extra clearance (m).
-    heading, half_length, radius, axis_offset : ndarray, shape (n,)
-        Capsules of the bodies (rad, m, m, rad): bodies whose bounding circles meet are
-        compared capsule to capsule.
 
     Returns
     -------
@@ -85,6 +96,14 @@ def contacts_possible(x, y, reach, move, active, wall_pos, wall_closed, boxes, m
         True if a contact cannot be excluded (the body-body test sweeps the bodies sorted along
         the longer axis of their spread: O(n log n) for spread-out bodies).
     """
+    x = caps.x
+    y = caps.y
+    reach = caps.reach
+    active = caps.active
+    heading = caps.heading
+    half_length = caps.half_length
+    radius = caps.radius
+    axis_offset = caps.axis_offset
     n = x.shape[0]
     r_max = 0.0
     m_max = 0.0

@@ -30,10 +30,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from flotsim.coupling.bundles import Entries, body_arrays
 from flotsim.coupling.exchange import limit_exchange
 from flotsim.coupling.forces import FluidForces, body_height, fluid_forces
-from flotsim.coupling.guard import contacts_possible, travel_bound
-from flotsim.coupling.sampling import flow_arrays
+from flotsim.coupling.guard import Capsules, contacts_possible, travel_bound
 from flotsim.coupling.spreading import (
     clear_sources,
     drying_shares,
@@ -178,7 +178,7 @@ class CoupledModel:
                                                   [s.name for s in flow.structures])
         self.structures = structures
         self.one_dimensional = bool(flow.grid.one_dimensional)
-        self._fa = flow_arrays(flow)
+        self._fa = flow.padded
         g = flow.grid
         self._cell = float(g.dx if self.one_dimensional else min(g.dx, g.dy))
         self._h_wet = max(100.0 * p.dry_depth, 1e-4)
@@ -192,6 +192,8 @@ class CoupledModel:
         self._start = np.zeros(bodies.n + 1, dtype=np.int64)
         self._water = np.zeros((bodies.n, 3))
         self._cell_weight = np.zeros(self._fa.eta.size)
+        self._entries = Entries(self._touched, self._share, self._start, self._water,
+                                self._cell_weight)
         self._lost_share = np.zeros(bodies.n)
         self._removed = np.zeros(2)
         self._n_touched = 0
@@ -267,16 +269,13 @@ class CoupledModel:
         """Entries, shares, exchange mass and mean velocity of the water under each body."""
         fa = self._fa
         b = self.bodies
-        footprint_water(fa.eta, fa.z, fa.qx, fa.qy, fa.kind, fa.x0, fa.y0, fa.dx, fa.dy,
-                        fa.nx, fa.ny, fa.one_dimensional, self._h_wet, b.shape, b.dims, b.x,
-                        b.y, b.heading, b.active, self._counts,
-                        self.flow.parameters.water_density, self._touched, self._share,
-                        self._start, self._water, self._cell_weight)
+        footprint_water(fa, body_arrays(b), self._counts, self._h_wet,
+                        self.flow.parameters.water_density, self._entries)
 
     def _clear_sources(self) -> None:
         """Zero the momentum source where the previous step wrote it."""
         fa = self._fa
-        clear_sources(fa.source_x, fa.source_y, self._touched, self._n_touched)
+        clear_sources(fa, self._touched, self._n_touched)
         self._n_touched = 0
 
     def _write_sources(self, force: NDArray[np.float64]) -> None:
@@ -285,9 +284,8 @@ class CoupledModel:
         if not self.params.two_way:
             return
         b = self.bodies
-        spread_counter_forces(force, b.active, fa.one_dimensional, self._touched, self._share,
-                              self._start, self.flow.parameters.water_density,
-                              fa.dx * fa.dy, fa.source_x, fa.source_y)
+        spread_counter_forces(force, b.active, self._entries,
+                              self.flow.parameters.water_density, fa)
         self._n_touched = int(self._start[-1])
 
     def _dem_params_for(self, forces: FluidForces, dt: float) -> DemParams:
@@ -297,9 +295,10 @@ class CoupledModel:
         move = travel_bound(b.u, b.v, b.omega, forces.force, b.mass, self._reach, b.active,
                             dt, 2.0)
         margin = 0.05 * float(np.min(b.radius)) if b.n else 0.0
-        if contacts_possible(b.x, b.y, self._reach, move, b.active, self.walls.position,
-                             self.walls.closed, self._boxes, margin, b.heading,
-                             b.half_length, b.radius, b.axis_offset):
+        caps = Capsules(b.x, b.y, self._reach, b.heading, b.half_length, b.radius,
+                        b.axis_offset, b.active)
+        if contacts_possible(caps, move, self.walls.position, self.walls.closed, self._boxes,
+                             margin):
             return self.dem_params
         return self._free_params
 
@@ -321,8 +320,8 @@ class CoupledModel:
         inv_water = (np.divide(1.0, water_mass, out=np.zeros(b.n), where=water_mass > 0.0)
                      if two_way else None)
         forces = self.fluid_forces(dt, inv_water)
-        limited = limit_exchange(forces.force, forces.torque, b.mass, b.u, b.v, self._water,
-                                 b.active, dt, self.one_dimensional, two_way, self._removed)
+        limited = limit_exchange(forces.force, forces.torque, body_arrays(b), self._water, dt,
+                                 self.one_dimensional, two_way, self._removed)
         self.last_forces = forces
         t1 = clock()
         self._write_sources(forces.force)
@@ -338,8 +337,7 @@ class CoupledModel:
         dried = np.zeros(2)
         if two_way:
             fa = self._fa
-            drying_shares(fa.eta, fa.z, fa.dry_depth, b.active, self._touched, self._share,
-                          self._start, self._lost_share)
+            drying_shares(fa, b.active, self._entries, self._lost_share)
             if np.any(self._lost_share > 0.0):
                 cut = forces.force * self._lost_share[:, None]
                 dried = cut[b.active].sum(axis=0) * dt

@@ -1,7 +1,8 @@
 """Sampling the shallow-water state at arbitrary points (body centres and face points).
 
-The kernels read the padded state arrays of :class:`flotsim.swe.model.ShallowWaterModel`
-(shape ``(ny + 2, nx + 2)``, interior cell ``(j, i)`` at ``[j + 1, i + 1]``, levels and bed
+The kernels read the padded state of :class:`flotsim.swe.model.ShallowWaterModel` through its
+public handle ``flow.padded`` (:class:`flotsim.swe.state.PaddedState`: arrays of shape
+``(ny + 2, nx + 2)``, interior cell ``(j, i)`` at ``[j + 1, i + 1]``, levels and bed
 relative to the model's datum) and interpolate bilinearly between the cell centres around a
 point (linearly along x in a 1D run, where ``ny = 1``).  Points beyond the outermost cell
 centres take the value of the nearest cell (constant extrapolation).
@@ -18,15 +19,15 @@ all fluid corners.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit, prange
 from numpy.typing import NDArray
 
+from flotsim._jit import HOT as COMPILE
 from flotsim.swe.kernels import FLUID
-from flotsim.swe.kernels import HOT as COMPILE
+from flotsim.swe.state import PaddedState
 
 if TYPE_CHECKING:
     from flotsim.swe.model import ShallowWaterModel
@@ -34,62 +35,14 @@ if TYPE_CHECKING:
 __all__ = ["FlowArrays", "flow_arrays", "sample_points", "sample_point"]
 
 
-@dataclass(frozen=True, slots=True)
-class FlowArrays:
-    """Zero-copy handles on the padded state of a shallow-water model (read by the kernels).
-
-    Attributes
-    ----------
-    eta, z, qx, qy : ndarray, shape (ny + 2, nx + 2)
-        Level and bed relative to ``datum`` (m), unit discharges (m^2/s).
-    kind : ndarray of int8, shape (ny + 2, nx + 2)
-        Cell kinds (``flotsim.swe.kernels.FLUID`` for water cells).
-    source_x, source_y : ndarray, shape (ny + 2, nx + 2)
-        The model's external momentum source arrays S_p (m^2/s^2), written by the coupling.
-    x0, y0, dx, dy : float
-        West/south domain edges and cell sizes (m); ``dy`` is the flume width in 1D.
-    nx, ny : int
-        Interior cells.
-    one_dimensional : bool
-    datum : float
-        Elevation (m) that ``eta`` and ``z`` are relative to.
-    dry_depth : float
-        Depth (m) below which a cell is dry.
-    """
-
-    eta: NDArray[np.float64]
-    z: NDArray[np.float64]
-    qx: NDArray[np.float64]
-    qy: NDArray[np.float64]
-    kind: NDArray[np.int8]
-    source_x: NDArray[np.float64]
-    source_y: NDArray[np.float64]
-    x0: float
-    y0: float
-    dx: float
-    dy: float
-    nx: int
-    ny: int
-    one_dimensional: bool
-    datum: float
-    dry_depth: float
+#: the flow bundle the coupling kernels read (the model's public padded handle)
+FlowArrays = PaddedState
 
 
-def flow_arrays(flow: ShallowWaterModel) -> FlowArrays:
-    """The padded arrays of a :class:`~flotsim.swe.model.ShallowWaterModel`, without copies.
-
-    The shallow-water model's public views (``depth``, ``u`` ...) allocate a new array on
-    every access; the coupling reads the padded state directly instead (it is updated in
-    place by every step, so these handles stay valid for the model's lifetime).
-    """
-    g = flow.grid
-    return FlowArrays(
-        eta=flow._eta, z=flow._z, qx=flow._qx, qy=flow._qy, kind=flow._kind,
-        source_x=flow._source_x, source_y=flow._source_y,
-        x0=float(g.x0), y0=float(g.y0), dx=float(g.dx), dy=float(g.dy), nx=int(g.nx),
-        ny=int(g.ny), one_dimensional=bool(g.one_dimensional), datum=float(flow.datum),
-        dry_depth=float(flow.parameters.dry_depth),
-    )
+def flow_arrays(flow: ShallowWaterModel) -> PaddedState:
+    """The padded state of a :class:`~flotsim.swe.model.ShallowWaterModel`, without copies
+    (``flow.padded``; the public views ``depth``, ``u`` ... allocate on every access)."""
+    return flow.padded
 
 
 @njit(inline="always", **COMPILE)
@@ -123,8 +76,18 @@ def bilinear_corner(c, ia, ib, ja, jb, wa, wb, va, vb):
 
 
 @njit(inline="always", **COMPILE)
-def sample_point(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, px, py):
+def sample_point(flow, px, py):
     """Flow state at point ``(px, py)`` (m) by wet-only bilinear interpolation.
+
+    ``eta(p) = sum_c w_c eta_c / sum_c w_c`` over the wet fluid corners ``c`` of the bilinear
+    stencil (weights ``w_c``), and likewise ``u = q / h``; the bed over all fluid corners.
+
+    Parameters
+    ----------
+    flow : PaddedState
+        The padded flow state.
+    px, py : float
+        Point (m).
 
     Returns
     -------
@@ -132,11 +95,17 @@ def sample_point(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, px,
         Level and bed relative to the datum (m), velocity (m/s) and the wet fraction in [0, 1]
         (0: every surrounding cell is dry; level, u and v are then the bed and 0).
     """
-    ia, ib, wa, wb = axis_weights(px, x0, dx, nx)
-    if one_d:
+    eta = flow.eta
+    z = flow.z
+    qx = flow.qx
+    qy = flow.qy
+    kind = flow.kind
+    h_dry = flow.dry_depth
+    ia, ib, wa, wb = axis_weights(px, flow.x0, flow.dx, flow.nx)
+    if flow.one_dimensional:
         ja, jb, va, vb = 0, 0, 1.0, 0.0
     else:
-        ja, jb, va, vb = axis_weights(py, y0, dy, ny)
+        ja, jb, va, vb = axis_weights(py, flow.y0, flow.dy, flow.ny)
     wsum = 0.0
     e_acc = 0.0
     u_acc = 0.0
@@ -166,16 +135,20 @@ def sample_point(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, px,
     return bed, bed, 0.0, 0.0, 0.0
 
 
+@njit(**COMPILE)
+def _sample_into(k, flow, pts, out):
+    e, b, u, v, w = sample_point(flow, pts[k, 0], pts[k, 1])
+    out[k, 0] = e
+    out[k, 1] = b
+    out[k, 2] = u
+    out[k, 3] = v
+    out[k, 4] = w
+
+
 @njit(parallel=True, **COMPILE)
-def _sample_points_kernel(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_dry, pts, out):
+def _sample_points_kernel(flow, pts, out):
     for k in prange(pts.shape[0]):
-        e, b, u, v, w = sample_point(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d,
-                                     h_dry, pts[k, 0], pts[k, 1])
-        out[k, 0] = e
-        out[k, 1] = b
-        out[k, 2] = u
-        out[k, 3] = v
-        out[k, 4] = w
+        _sample_into(k, flow, pts, out)  # the bundle goes intact to a serial function
 
 
 def sample_points(flow: ShallowWaterModel, points: NDArray[np.float64]
@@ -194,11 +167,10 @@ def sample_points(flow: ShallowWaterModel, points: NDArray[np.float64]
         ``level`` and ``bed`` (m, absolute), ``depth`` (m), ``u``, ``v`` (m/s), ``wet``
         (wet fraction in [0, 1]).
     """
-    a = flow_arrays(flow)
+    a = flow.padded
     pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
     out = np.empty((pts.shape[0], 5))
-    _sample_points_kernel(a.eta, a.z, a.qx, a.qy, a.kind, a.x0, a.y0, a.dx, a.dy, a.nx, a.ny,
-                          a.one_dimensional, a.dry_depth, pts, out)
+    _sample_points_kernel(a, pts, out)
     level = out[:, 0] + a.datum
     bed = out[:, 1] + a.datum
     return {"level": level, "bed": bed, "depth": np.maximum(out[:, 0] - out[:, 1], 0.0),

@@ -27,11 +27,11 @@ import math
 import numpy as np
 from numba import njit
 
+from flotsim._jit import HOT as COMPILE
 from flotsim.coupling.sampling import axis_weights, bilinear_corner
 from flotsim.dem import SHAPE_DISC
 from flotsim.dem.shapes import footprint_scalar as _footprint
 from flotsim.swe.kernels import FLUID
-from flotsim.swe.kernels import HOT as COMPILE
 
 __all__ = ["clear_sources", "drying_shares", "footprint_counts", "footprint_water",
            "spread_counter_forces"]
@@ -74,9 +74,7 @@ def _point(code, d0, length, width, a, b, na, nb, ch, sh, xc, yc):
 
 
 @njit(**COMPILE)
-def footprint_water(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_wet,
-                    shape, dims, x, y, heading, active, counts, rho,
-                    touched, share, start, water, cell_weight):
+def footprint_water(flow, bodies, counts, h_wet, rho, entries):
     """The water under every body's footprint: the cells, their shares, its mass and velocity.
 
     The footprint is sampled by ``counts`` points per axis; each point spreads a bilinear
@@ -99,37 +97,48 @@ def footprint_water(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_wet,
 
     Parameters
     ----------
-    eta, z, qx, qy, kind : ndarray, shape (ny + 2, nx + 2)
-        Padded level and bed (m, relative to the datum), unit discharges (m^2/s), cell kinds.
-    x0, y0, dx, dy : float
-        Grid origin and cell sizes (m); ``dy`` is the flume width in 1D.
-    nx, ny : int
-    one_d : bool
-    h_wet : float
-        Depth (m) a cell needs to take part.
-    shape, dims, x, y, heading, active :
-        Body arrays, shape (n,) or (n, 3).
+    flow : PaddedState
+        The padded flow state.
+    bodies : BodyArrays
+        The bodies (shape, dims, x, y, heading and active are read).
     counts : ndarray of int64, shape (n, 2)
         Footprint sample points per axis (:func:`footprint_counts`).
+    h_wet : float
+        Depth (m) a cell needs to take part.
     rho : float
         Water density (kg/m^3).
-    touched : ndarray of int64
-        Out: flat padded cell index of each entry (capacity >= 4 sum(counts[:,0]*counts[:,1])).
-    share : ndarray
-        Out: share ``s_k`` of each entry (same capacity).
-    start : ndarray of int64, shape (n + 1,)
-        Out: the entries of body ``i`` are ``start[i] .. start[i + 1] - 1``.
-    water : ndarray, shape (n, 3)
-        Out: exchange mass ``M`` (kg; 0 when no wet cell is under the body) and mean velocity
-        ``U`` (m/s, x and y) of every body.
-    cell_weight : ndarray, shape ((ny + 2) (nx + 2),)
-        Work array of zeros (left zero).
+    entries : Entries
+        Out: the cell entries, shares, body ranges and water of every body (the work array
+        ``cell_weight`` is left zero).
 
     Returns
     -------
     int
         Number of entries.
     """
+    eta = flow.eta
+    z = flow.z
+    qx = flow.qx
+    qy = flow.qy
+    kind = flow.kind
+    x0 = flow.x0
+    y0 = flow.y0
+    dx = flow.dx
+    dy = flow.dy
+    nx = flow.nx
+    ny = flow.ny
+    one_d = flow.one_dimensional
+    shape = bodies.shape
+    dims = bodies.dims
+    x = bodies.x
+    y = bodies.y
+    heading = bodies.heading
+    active = bodies.active
+    touched = entries.touched
+    share = entries.share
+    start = entries.start
+    water = entries.water
+    cell_weight = entries.cell_weight
     nx2 = nx + 2
     area = dx * dy
     n_t = 0
@@ -201,30 +210,31 @@ def footprint_water(eta, z, qx, qy, kind, x0, y0, dx, dy, nx, ny, one_d, h_wet,
 
 
 @njit(**COMPILE)
-def spread_counter_forces(force, active, one_d, touched, share, start, rho, area,
-                          source_x, source_y):
-    """Add the counter-force of every body to the momentum source arrays (Eq. 7).
-
-    Cell entry ``k`` of body ``i`` (:func:`footprint_water`) receives
-    ``S_p += -F_i s_k / (rho A)`` (m^2/s^2), so the flow gains ``-F_i dt`` over a step.
+def spread_counter_forces(force, active, entries, rho, flow):
+    """Add the counter-force of every body to the momentum source arrays (Eq. 7):
+    ``S_p,c += -F_i s_k / (rho A)`` (m^2/s^2) for every entry ``k`` (cell ``c``) of body
+    ``i``, so the flow gains ``-F_i dt`` over a step.
 
     Parameters
     ----------
     force : ndarray, shape (n, 2)
         Fluid force on each body (N); the flow receives its opposite.
     active : ndarray of bool, shape (n,)
-    one_d : bool
-        1D run: only ``source_x`` is written.
-    touched, share, start :
+    entries : Entries
         The entries of :func:`footprint_water`.
-    rho, area : float
-        Water density (kg/m^3) and cell area (m^2; ``dx`` times the flume width in 1D).
-    source_x, source_y : ndarray, shape (ny + 2, nx + 2)
-        Momentum sources (m^2/s^2), incremented in place.
+    rho : float
+        Water density (kg/m^3).
+    flow : PaddedState
+        The flow: ``source_x`` (and in 2D ``source_y``) are incremented in place; the cell
+        area is ``dx dy`` (``dy`` the flume width in 1D).
     """
-    sx_flat = source_x.ravel()
-    sy_flat = source_y.ravel()
-    scale = 1.0 / (rho * area)
+    one_d = flow.one_dimensional
+    touched = entries.touched
+    share = entries.share
+    start = entries.start
+    sx_flat = flow.source_x.ravel()
+    sy_flat = flow.source_y.ravel()
+    scale = 1.0 / (rho * (flow.dx * flow.dy))
     for i in range(force.shape[0]):
         if not active[i]:
             continue
@@ -237,16 +247,21 @@ def spread_counter_forces(force, active, one_d, touched, share, start, rho, area
 
 
 @njit(**COMPILE)
-def drying_shares(eta, z, h_dry, active, touched, share, start, out):
-    """Share of each body's counter-force that fell on cells dry after the flow step, (n,).
+def drying_shares(flow, active, entries, out):
+    """Share ``sum_{k: h_c <= h_dry} s_k`` of each body's counter-force that fell on cells dry
+    after the flow step, into ``out`` (n,).
 
     The shallow-water corrector adds ``dt S_p`` only to cells still wet after the update
     (depth above ``h_dry``, the same test); a cell that dried out in the step has no
     momentum, so its part of the counter-force never reached the flow.  The coupled model
     takes that part off the bodies' force too, so the two sides of the exchange stay equal.
     """
-    ez = eta.ravel()
-    zz = z.ravel()
+    ez = flow.eta.ravel()
+    zz = flow.z.ravel()
+    h_dry = flow.dry_depth
+    touched = entries.touched
+    share = entries.share
+    start = entries.start
     for i in range(start.shape[0] - 1):
         lost = 0.0
         if active[i]:
@@ -258,10 +273,10 @@ def drying_shares(eta, z, h_dry, active, touched, share, start, out):
 
 
 @njit(**COMPILE)
-def clear_sources(source_x, source_y, touched, n):
-    """Zero the source arrays at the first ``n`` flat indices of ``touched``."""
-    sx = source_x.ravel()
-    sy = source_y.ravel()
+def clear_sources(flow, touched, n):
+    """Zero the momentum source of ``flow`` at the first ``n`` flat indices of ``touched``."""
+    sx = flow.source_x.ravel()
+    sy = flow.source_y.ravel()
     for k in range(n):
         sx[touched[k]] = 0.0
         sy[touched[k]] = 0.0

@@ -27,6 +27,7 @@ from flotsim.swe.boundaries import (
     fill_prescribed_ghosts,
     side_cells,
 )
+from flotsim.swe.state import PaddedState
 from flotsim.swe.structures import Structure, rasterise_structures, structure_faces
 
 
@@ -279,6 +280,18 @@ class ShallowWaterModel:
     def source_y(self) -> np.ndarray:
         """Writable y momentum source S_py (m^2/s^2), shape (ny, nx)."""
         return self._source_y[1:-1, 1:-1]
+
+    @property
+    def padded(self) -> PaddedState:
+        """Zero-copy handles on the padded state (:class:`flotsim.swe.state.PaddedState`), for
+        kernels outside the model (the coupling)."""
+        g = self.grid
+        return PaddedState(
+            eta=self._eta, z=self._z, qx=self._qx, qy=self._qy, kind=self._kind,
+            source_x=self._source_x, source_y=self._source_y, x0=float(g.x0), y0=float(g.y0),
+            dx=float(g.dx), dy=float(g.dy), nx=int(g.nx), ny=int(g.ny),
+            one_dimensional=bool(g.one_dimensional), datum=float(self.datum),
+            dry_depth=float(self.parameters.dry_depth))
 
     @property
     def fluid(self) -> np.ndarray:
