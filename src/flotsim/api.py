@@ -8,7 +8,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
+import math
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,7 +20,16 @@ import pandas as pd
 
 from flotsim.case.build import build_flow_model, build_gauges
 from flotsim.case.load import Case, load_case
-from flotsim.errors import BlowUpError
+from flotsim.errors import BlowUpError, UserError
+from flotsim.io.checkpoint import (
+    CHECKPOINT_NAME,
+    Checkpointer,
+    RunInterrupted,
+    RunLock,
+    catch_signals,
+    read_checkpoint,
+    reopening,
+)
 from flotsim.io.outdir import prepare_output_dir
 from flotsim.io.tables import write_summary
 from flotsim.outputs import FieldOutput, GaugeOutput, StructureForceOutput
@@ -89,7 +100,8 @@ def _default_cfl(case: Case) -> float:
 
 
 def run(case: Case | str | Path, out: str | Path | None = None, *, overwrite: bool = False,
-        progress: bool = False, plots: bool | None = None) -> RunResult:
+        progress: bool = False, plots: bool | None = None, resume: bool = False,
+        checkpoint_every: float | None = None) -> RunResult:
     """Run a case and write its outputs.
 
     Parameters
@@ -105,6 +117,13 @@ def run(case: Case | str | Path, out: str | Path | None = None, *, overwrite: bo
         Show a progress bar on a terminal.
     plots : bool, optional
         Write PNG plots (default: the case's ``output.plots``).
+    resume : bool
+        Continue the run in ``out`` from its ``checkpoint.npz`` (same case); the outputs
+        are cut back to the checkpoint and continued, ending bitwise identical to an
+        uninterrupted run.
+    checkpoint_every : float, optional
+        Also write a checkpoint every this many wall-clock seconds (besides the case's
+        ``output.checkpoint_interval`` of simulated time).
 
     Returns
     -------
@@ -118,28 +137,96 @@ def run(case: Case | str | Path, out: str | Path | None = None, *, overwrite: bo
     flotsim.errors.BlowUpError
         The run became non-physical; outputs written so far stay readable and
         ``summary.json`` says where it stopped.
+    flotsim.io.checkpoint.RunInterrupted
+        SIGINT or SIGTERM: a checkpoint was written, the outputs closed and
+        ``summary.json`` marked ``interrupted``.
     """
     if not isinstance(case, Case):
         case = load_case(case)
+    if checkpoint_every is not None and not (checkpoint_every > 0
+                                             and math.isfinite(checkpoint_every)):
+        raise UserError(f"--checkpoint-every must be a positive number of seconds, got "
+                        f"{checkpoint_every}")
+    if resume and out is None:
+        raise UserError("--resume needs --out: the folder of the run to continue")
     model = build_model(case)  # every input error is raised before anything is written
     out = Path(tempfile.mkdtemp(prefix="flotsim-")) if out is None else Path(out)
-    out = prepare_output_dir(out, overwrite)
-    (out / "case.toml").write_text(case.text, encoding="utf-8")
+    saved = _check_resume(case, out) if resume else None
+    lock = RunLock(out)
+    lock.check()
+    if not resume:
+        out = prepare_output_dir(out, overwrite)
+    lock.acquire()
+    try:
+        return _run_locked(case, model, out, saved, progress, plots, checkpoint_every)
+    finally:
+        lock.release()
+
+
+def _check_resume(case: Case, out: Path) -> dict:
+    """The checkpoint in ``out``, checked against ``case`` (before anything is touched)."""
+    if not out.is_dir():
+        raise UserError(f"--resume: output directory {out} not found")
+    saved = read_checkpoint(out / CHECKPOINT_NAME, case)
+    try:
+        status = json.loads((out / "summary.json").read_text(encoding="utf-8"))["status"]
+    except (OSError, ValueError, KeyError, TypeError):
+        status = None
+    if status == "completed":
+        raise UserError(f"--resume: the run in {out} is complete; nothing to resume")
+    return saved
+
+
+def _resume_hint(case: Case, out: Path) -> str:
+    name = case.source.removeprefix("builtin:")
+    return f"flotsim run {name} --out {out} --resume"
+
+
+def _run_locked(case: Case, model: Any, out: Path, saved: dict | None, progress: bool,
+                plots: bool | None, checkpoint_every: float | None) -> RunResult:
+    """Run into a prepared, locked output folder (a resume when ``saved`` is given)."""
     flow = getattr(model, "flow", model)
     spec = case.spec
-    outputs = _outputs(case, model, out)
+    try:
+        if saved is None:
+            (out / "case.toml").write_text(case.text, encoding="utf-8")
+            outputs = _outputs(case, model, out)
+        else:
+            with reopening():
+                outputs = _outputs(case, model, out)
+    except OSError as exc:
+        raise UserError(f"cannot write outputs in {out}: {exc.strerror or exc}") from None
+    ckpt = Checkpointer(out, case, interval=spec.output.checkpoint_interval,
+                        every=checkpoint_every, resume_hint=_resume_hint(case, out))
     sim = Simulation(model, spec.time.end, _default_cfl(case), outputs,
                      cells=flow.grid.cells, min_time_step=spec.time.min_time_step,
-                     progress=progress)
-    initial_volume = flow.volume
+                     progress=progress, checkpointer=ckpt)
+    if saved is None:
+        initial_volume = flow.volume
+    else:
+        sim.restore_state(saved["state"])
+        initial_volume = saved["run"]["initial_volume"]
+    ckpt.run_state["initial_volume"] = initial_volume
     summary: dict = {}
     try:
-        sim.run()
-    except BlowUpError as exc:
+        with catch_signals(ckpt):
+            sim.run()
+    except (BlowUpError, RunInterrupted) as exc:
         summary = _summary(case, sim, flow, initial_volume, model)
-        summary["error"] = str(exc)
+        summary["error" if isinstance(exc, BlowUpError) else "interruption"] = str(exc)
         write_summary(out / "summary.json", summary)
         raise
+    except OSError as exc:
+        _close_quietly(outputs)
+        summary = _summary(case, sim, flow, initial_volume, model)
+        summary["status"] = "failed"
+        summary["error"] = f"cannot write outputs: {exc.strerror or exc}"
+        with contextlib.suppress(UserError):
+            write_summary(out / "summary.json", summary)
+        where = getattr(exc, "filename", None) or out
+        raise UserError(f"cannot write outputs in {out} ({Path(where).name}): "
+                        f"{exc.strerror or exc}; what was written so far stays readable"
+                        ) from None
     summary = _summary(case, sim, flow, initial_volume, model)
     write_summary(out / "summary.json", summary)
     if spec.output.plots if plots is None else plots:
@@ -147,6 +234,12 @@ def run(case: Case | str | Path, out: str | Path | None = None, *, overwrite: bo
 
         plot_run(out)
     return RunResult(out=out, summary=summary)
+
+
+def _close_quietly(outputs: list) -> None:
+    for output in outputs:
+        with contextlib.suppress(Exception):
+            output.close()
 
 
 def _outputs(case: Case, model: Any, out: Path) -> list:

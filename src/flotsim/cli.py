@@ -3,7 +3,8 @@
 Verbs: ``run``, ``cases``, ``validate``, ``bench``, ``plot``, ``animate``, ``track``,
 ``compare``.  Every verb is a small function that parses its arguments and calls the Python
 API; user mistakes (:class:`flotsim.errors.UserError`) become one ``error:`` line on stderr
-and exit code 2, numerical blow-ups exit code 3.
+and exit code 2, numerical blow-ups exit code 3, a run stopped by SIGINT/SIGTERM (after
+writing a checkpoint) exit code 130/143 with one line saying how to resume.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 
-from flotsim.errors import BlowUpError, UserError
+from flotsim.errors import BlowUpError, FlotsimError, UserError
 
 #: functions ``(subparsers) -> None`` that add verbs; each verb sets ``func(args) -> int``.
 _REGISTRARS: list[Callable[[argparse._SubParsersAction], None]] = []
@@ -81,6 +82,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write("error: interrupted\n")
         return 130
+    except MemoryError:
+        sys.stderr.write("error: out of memory (a coarser grid.cell_size, a smaller domain "
+                         "or fewer bodies may fit)\n")
+        return 2
+    except FlotsimError as exc:
+        code = getattr(exc, "exit_code", None)
+        if code is None:  # not an interruption: a bug, show it
+            raise
+        sys.stderr.write(f"{exc}\n")  # interrupted, with how to resume
+        return int(code)
     except BrokenPipeError:  # output piped into `head` & co: stop quietly
         import os
 

@@ -19,6 +19,10 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
                    help="replace the outputs of an earlier run in the output folder")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the run in --out from its checkpoint.npz (same case)")
+    p.add_argument("--checkpoint-every", type=float, metavar="SECONDS",
+                   help="write a checkpoint every SECONDS of wall-clock time")
     p.set_defaults(func=cmd_run)
 
 
@@ -30,8 +34,13 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     case = load_case(args.case or DEFAULT_CASE)
     out = args.out or Path("flotsim-out") / case.spec.name
+    if args.resume and args.overwrite:
+        from flotsim.errors import UserError
+
+        raise UserError("--resume and --overwrite exclude each other")
     result = run(case, out, overwrite=args.overwrite, progress=not args.quiet,
-                 plots=False if args.no_plots else None)
+                 plots=False if args.no_plots else None, resume=args.resume,
+                 checkpoint_every=args.checkpoint_every)
     if not args.quiet:
         s = result.summary
         print(f"{case.spec.name}: {s['steps']} steps to t = {s['simulated_time']:.4g} s in "

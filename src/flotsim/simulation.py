@@ -13,7 +13,7 @@ import time as _time
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from flotsim.errors import BlowUpError
+from flotsim.errors import BlowUpError, FlotsimError
 
 
 class Model(Protocol):
@@ -92,10 +92,17 @@ class Simulation:
         A step below this (s) away from an output time is a collapse: stop with an error.
     progress : bool
         Show a progress bar on stderr (only for runs longer than ~2 s on a terminal).
+    checkpointer : flotsim.io.checkpoint.Checkpointer, optional
+        Called after every step (``after_step(sim)``): writes checkpoints and stops the run
+        on SIGINT/SIGTERM (raising :class:`flotsim.io.checkpoint.RunInterrupted`).
     """
 
+    #: not part of a checkpoint (see :meth:`checkpoint_state`)
+    CHECKPOINT_STATIC = ("checkpointer", "progress", "_start")
+
     def __init__(self, model: Model, end: float, cfl: float, outputs: list, cells: int,
-                 min_time_step: float = 1e-9, progress: bool = True):
+                 min_time_step: float = 1e-9, progress: bool = True,
+                 checkpointer: Any = None):
         self.model = model
         self.end = float(end)
         self.cfl = float(cfl)
@@ -104,6 +111,20 @@ class Simulation:
         self.min_time_step = min_time_step
         self.progress = progress
         self.stats = RunStats(cells=cells)
+        self.checkpointer = checkpointer
+
+    def checkpoint_state(self) -> dict:
+        """The whole run: model, outputs, schedules, statistics and every other attribute
+        (per-step observers included), see :mod:`flotsim.io.checkpoint`."""
+        from flotsim.io.checkpoint import attribute_state
+
+        return attribute_state(self, self.CHECKPOINT_STATIC)
+
+    def restore_state(self, state: dict) -> None:
+        """Continue from a :meth:`checkpoint_state` (outputs must have been reopened)."""
+        from flotsim.io.checkpoint import restore_attributes
+
+        restore_attributes(self, state, self.CHECKPOINT_STATIC)
 
     def _write_due(self, t: float) -> None:
         for out, sched in zip(self.outputs, self.schedules, strict=True):
@@ -125,7 +146,10 @@ class Simulation:
         """
         model = self.model
         bar = self._progress_bar()
-        start = _time.perf_counter()
+        start = _time.perf_counter() - self.stats.wall_seconds  # a resumed run adds up
+        self._start = start
+        if self.checkpointer is not None:
+            self.checkpointer.start(model.time)
         try:
             self._write_due(model.time)
             while model.time < self.end * (1 - 1e-14):
@@ -144,11 +168,17 @@ class Simulation:
                 self.stats.min_time_step = min(self.stats.min_time_step, dt)
                 self.stats.max_time_step = max(self.stats.max_time_step, dt)
                 self._write_due(model.time)
+                if self.checkpointer is not None:
+                    self._checkpoint()
                 if bar is not None:
                     bar.update(model.time - bar.n)
             self.stats.status = "completed"
         except BlowUpError:
             self.stats.status = "blew up"
+            raise
+        except FlotsimError as exc:
+            if getattr(exc, "signum", None) is not None:
+                self.stats.status = "interrupted"
             raise
         finally:
             self.stats.wall_seconds = _time.perf_counter() - start
@@ -158,6 +188,11 @@ class Simulation:
             for out in self.outputs:
                 out.close()
         return self.stats
+
+    def _checkpoint(self) -> None:
+        self.stats.wall_seconds = _time.perf_counter() - self._start
+        self.stats.simulated_time = self.model.time
+        self.checkpointer.after_step(self)
 
     def _progress_bar(self):
         if not self.progress or not sys.stderr.isatty():

@@ -18,7 +18,8 @@ Hydrograph = float | list[Pair]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # NaN and infinities are refused everywhere (time.end = inf would run for ever)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 def _check_range(v: Pair | None, what: str) -> Pair | None:
@@ -235,6 +236,8 @@ class OutputSection(_Strict):
 
     fields: bool = True
     plots: bool = True
+    #: simulated seconds between checkpoints (``checkpoint.npz``); omitted: none
+    checkpoint_interval: PositiveFloat | None = None
 
 
 class DebrisModelSection(_Strict):

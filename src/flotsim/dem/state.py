@@ -313,6 +313,20 @@ class BodyState:
         """
         return shapes.face_points(self.shape, self.dims, self.x, self.y, self.heading, direction, n)
 
+    def checkpoint_state(self) -> dict:
+        """Every field (motion, constants, contact history, open events) except the work
+        arrays ``scratch``, see :mod:`flotsim.io.checkpoint`."""
+        from flotsim.io.checkpoint import attribute_state
+
+        return attribute_state(self, ("scratch",))
+
+    def restore_state(self, state: dict) -> None:
+        """Restore a :meth:`checkpoint_state`; the work arrays are reallocated."""
+        from flotsim.io.checkpoint import restore_attributes
+
+        restore_attributes(self, state, ("scratch",))
+        self.scratch = {}
+
     def copy(self) -> BodyState:
         """Deep copy (arrays copied)."""
         kw = {}

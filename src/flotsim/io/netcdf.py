@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
+import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
@@ -144,6 +145,11 @@ class FieldWriter:
         self._bodies = None if bodies is None else [str(b) for b in bodies]
         self._complevel = int(complevel)
         self._last_time = -np.inf
+        from flotsim.io.checkpoint import is_reopening
+
+        if is_reopening():  # a resume: the file exists; restore_state cuts it back
+            self._ds = self._reopen()
+            return
         self._ds = self._open()
         try:
             self._write_global_attrs(attrs or {})
@@ -165,6 +171,33 @@ class FieldWriter:
             return netCDF4.Dataset(self.path, mode="w", format="NETCDF4")
         except OSError as exc:
             raise UserError(f"cannot create output file {self.path}: {exc}") from None
+
+    def _reopen(self) -> netCDF4.Dataset:
+        from flotsim.io.checkpoint import missing_output
+
+        try:
+            return netCDF4.Dataset(self.path, mode="a")
+        except OSError:
+            raise missing_output(self.path) from None
+
+    def checkpoint_state(self) -> dict:
+        """Records written so far (the file is synchronised to disk first)."""
+        self._ds.sync()
+        return {"n_records": self.n_records, "last_time": float(self._last_time)}
+
+    def restore_state(self, state: dict) -> None:
+        """Cut a reopened file back to a checkpoint's records (drops those written after)."""
+        n = int(state["n_records"])
+        if self.n_records < n:
+            from flotsim.io.checkpoint import CheckpointError
+
+            raise CheckpointError(f"cannot resume: {self.path} holds {self.n_records} "
+                                  f"records, fewer than the {n} of the checkpoint")
+        if self.n_records > n:
+            self._ds.close()
+            truncate_records(self.path, n)
+            self._ds = self._reopen()
+        self._last_time = float(state["last_time"])
 
     def _write_global_attrs(self, attrs: Mapping[str, Any]) -> None:
         from flotsim import __version__
@@ -280,13 +313,16 @@ class FieldWriter:
             if arr.shape != self._shape:
                 raise ValueError(f"{name} has shape {arr.shape}, expected {self._shape}")
         n = self.n_records
-        for name, arr in arrays.items():
-            self._ds[name][n, ...] = arr
-        if bodies:
-            self._write_bodies(n, bodies)
-        self._ds["time"][n] = t
+        try:
+            for name, arr in arrays.items():
+                self._ds[name][n, ...] = arr
+            if bodies:
+                self._write_bodies(n, bodies)
+            self._ds["time"][n] = t
+            self._ds.sync()
+        except RuntimeError as exc:  # HDF5 write errors (full disk, lost folder)
+            raise OSError(f"{self.path}: {exc}") from None
         self._last_time = t
-        self._ds.sync()
 
     def _write_bodies(self, index: int, bodies: Mapping[str, np.ndarray]) -> None:
         if self._bodies is None:
@@ -321,6 +357,42 @@ class FieldWriter:
         tb: TracebackType | None,
     ) -> None:
         self.close()
+
+
+def truncate_records(path: str | Path, n: int) -> None:
+    """Keep only the first ``n`` records (along the unlimited ``time``) of a NetCDF file.
+
+    NetCDF cannot shrink a dimension, so the file is copied (dimensions, variables with
+    their chunking, compression and fill values, attributes, data) into a temporary file
+    that then replaces it.
+    """
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    with netCDF4.Dataset(path) as src, netCDF4.Dataset(tmp, "w", format=src.data_model) as dst:
+        src.set_auto_maskandscale(False)
+        dst.set_auto_maskandscale(False)
+        dst.setncatts({a: src.getncattr(a) for a in src.ncattrs()})
+        for name, dim in src.dimensions.items():
+            dst.createDimension(name, None if dim.isunlimited() else len(dim))
+        for name, var in src.variables.items():
+            kwargs: dict[str, Any] = {}
+            if "_FillValue" in var.ncattrs():
+                kwargs["fill_value"] = var.getncattr("_FillValue")
+            filters = var.filters() or {}
+            if filters.get("zlib"):
+                kwargs.update(compression="zlib", complevel=filters.get("complevel", 1),
+                              shuffle=bool(filters.get("shuffle")))
+            chunking = var.chunking()
+            if chunking not in (None, "contiguous"):
+                kwargs["chunksizes"] = chunking
+            out = dst.createVariable(name, var.datatype, var.dimensions, **kwargs)
+            out.setncatts({a: var.getncattr(a) for a in var.ncattrs() if a != "_FillValue"})
+            if var.dimensions[:1] == ("time",):
+                if n:
+                    out[:n] = var[:n]
+            else:
+                out[...] = var[...]
+    os.replace(tmp, path)
 
 
 def _attr_value(value: Any) -> Any:

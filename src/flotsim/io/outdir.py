@@ -20,7 +20,10 @@ from pathlib import Path
 
 from flotsim.errors import UserError
 
-__all__ = ["FLOTSIM_OUTPUTS", "prepare_output_dir"]
+__all__ = ["FLOTSIM_OUTPUTS", "LOCK_NAME", "prepare_output_dir"]
+
+#: the lock file of a run in progress (see :class:`flotsim.io.checkpoint.RunLock`)
+LOCK_NAME = ".flotsim.lock"
 
 #: names and glob patterns of the files a flotsim run writes into its output directory.
 FLOTSIM_OUTPUTS: tuple[str, ...] = (
@@ -32,6 +35,9 @@ FLOTSIM_OUTPUTS: tuple[str, ...] = (
     "summary.json",
     ".summary.json.tmp",
     "case.toml",
+    "checkpoint.npz",
+    ".checkpoint.npz.tmp",
+    LOCK_NAME,
     "*.png",
     "*.gif",
     "*.mp4",
@@ -71,7 +77,8 @@ def prepare_output_dir(
         raise UserError(f"output directory {path} is a file, not a directory")
     try:
         path.mkdir(parents=True, exist_ok=True)
-        entries = sorted(path.iterdir())
+        # a stale lock (its run is gone) does not make the folder non-empty
+        entries = sorted(e for e in path.iterdir() if e.name != LOCK_NAME)
     except OSError as exc:
         raise UserError(f"cannot create output directory {path}: {exc.strerror}") from None
     if not entries:

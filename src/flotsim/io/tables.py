@@ -59,14 +59,21 @@ class CsvWriter:
         if len(set(self.header)) != len(self.header):
             raise ValueError(f"duplicate column names in {self.header}")
         self._formats = {**DEFAULT_FORMATS, **(formats or {})}
+        from flotsim.io.checkpoint import is_reopening, missing_output
+
+        reopen = is_reopening()
+        if reopen and not self.path.is_file():
+            raise missing_output(self.path)
         try:
-            self._file = open(self.path, "w", newline="", encoding="utf-8")
+            self._file = open(self.path, "a" if reopen else "w", newline="", encoding="utf-8")
         except OSError as exc:
             raise UserError(f"cannot create output file {self.path}: {exc.strerror}") from None
         self._csv = csv.writer(self._file, lineterminator="\n")
-        self._csv.writerow(self.header)
+        if not reopen:  # a resumed file is cut back to its checkpoint by restore_state
+            self._csv.writerow(self.header)
         self._file.flush()
         self.n_rows = 0
+        self._good_size = os.fstat(self._file.fileno()).st_size
 
     def write_columns(self, columns: Mapping[str, Any]) -> None:
         """Append rows given column by column, then flush.
@@ -84,9 +91,38 @@ class CsvWriter:
         arrays = {h: np.asarray(columns[h]) for h in self.header}
         n = _row_count(arrays, self.path.name)
         text = [self._format(h, arrays[h], n) for h in self.header]
-        self._csv.writerows(zip(*text, strict=True))
-        self._file.flush()
+        try:
+            self._csv.writerows(zip(*text, strict=True))
+            self._file.flush()
+        except OSError:
+            self._cut_back()
+            raise
         self.n_rows += n
+        self._good_size = os.fstat(self._file.fileno()).st_size
+
+    def _cut_back(self) -> None:
+        """After a failed write (full disk): drop a partial row, so the file stays readable."""
+        try:
+            os.ftruncate(self._file.fileno(), self._good_size)
+        except (OSError, ValueError):
+            pass
+
+    def checkpoint_state(self) -> dict:
+        """Rows and bytes written so far, after forcing them to disk."""
+        self._file.flush()
+        os.fsync(self._file.fileno())
+        return {"n_rows": self.n_rows, "size": os.fstat(self._file.fileno()).st_size}
+
+    def restore_state(self, state: dict) -> None:
+        """Cut a reopened file back to a checkpoint's rows (drops rows written after it)."""
+        self._file.flush()
+        size = os.fstat(self._file.fileno()).st_size
+        if size < state["size"]:
+            raise _short_file(self.path, size, state["size"])
+        os.ftruncate(self._file.fileno(), state["size"])
+        self._file.seek(0, os.SEEK_END)
+        self.n_rows = int(state["n_rows"])
+        self._good_size = int(state["size"])
 
     def _format(self, name: str, values: np.ndarray, n: int) -> list[str]:
         """The column ``name`` as ``n`` strings."""
@@ -102,7 +138,11 @@ class CsvWriter:
 
     def close(self) -> None:
         """Close the file (idempotent)."""
-        self._file.close()
+        try:
+            self._file.close()
+        except OSError:
+            self._cut_back()
+            raise
 
     def __enter__(self) -> CsvWriter:
         return self
@@ -114,6 +154,13 @@ class CsvWriter:
         tb: TracebackType | None,
     ) -> None:
         self.close()
+
+
+def _short_file(path: Path, size: int, expected: int) -> UserError:
+    from flotsim.io.checkpoint import CheckpointError
+
+    return CheckpointError(f"cannot resume: {path} holds {size} bytes, fewer than the "
+                           f"{expected} of the checkpoint; start the run anew with --overwrite")
 
 
 def _row_count(arrays: Mapping[str, np.ndarray], label: str) -> int:

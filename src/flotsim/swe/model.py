@@ -318,6 +318,24 @@ class ShallowWaterModel:
                          ws.row_special, ws.block_stats)
         return ws.block_stats
 
+    # ------------------------------------------------------------------ checkpoints
+    #: attributes rebuilt from the case file, not part of a checkpoint
+    CHECKPOINT_STATIC = ("grid", "parameters", "boundaries", "structures", "_faces",
+                         "_kernels")
+
+    def checkpoint_state(self) -> dict:
+        """Every other attribute (padded state and sources with ghosts, clock, mass ledger,
+        cached wave-speed ratio, wall-force workspace), see :mod:`flotsim.io.checkpoint`."""
+        from flotsim.io.checkpoint import attribute_state
+
+        return attribute_state(self, self.CHECKPOINT_STATIC)
+
+    def restore_state(self, state: dict) -> None:
+        """Restore a :meth:`checkpoint_state` (arrays in place)."""
+        from flotsim.io.checkpoint import restore_attributes
+
+        restore_attributes(self, state, self.CHECKPOINT_STATIC)
+
     # ------------------------------------------------------------------ forces
     def structure_forces(self) -> np.ndarray:
         """Force of the water on each structure during the last step (N), shape (n, 2).
