@@ -167,14 +167,13 @@ def _check_resume(case: Case, out: Path) -> dict:
     """The checkpoint in ``out``, checked against ``case`` (before anything is touched)."""
     if not out.is_dir():
         raise UserError(f"--resume: output directory {out} not found")
-    saved = read_checkpoint(out / CHECKPOINT_NAME, case)
     try:
         status = json.loads((out / "summary.json").read_text(encoding="utf-8"))["status"]
     except (OSError, ValueError, KeyError, TypeError):
         status = None
     if status == "completed":
         raise UserError(f"--resume: the run in {out} is complete; nothing to resume")
-    return saved
+    return read_checkpoint(out / CHECKPOINT_NAME, case)
 
 
 def _resume_hint(case: Case, out: Path) -> str:

@@ -345,7 +345,10 @@ class FieldWriter:
     def close(self) -> None:
         """Close the file (idempotent)."""
         if self._ds.isopen():
-            self._ds.close()
+            try:
+                self._ds.close()
+            except RuntimeError as exc:  # HDF5 cannot flush (full disk, lost folder)
+                raise OSError(f"{self.path}: {exc}") from None
 
     def __enter__(self) -> FieldWriter:
         return self
