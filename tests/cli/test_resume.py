@@ -171,6 +171,13 @@ def _kill(proc: subprocess.Popen, sig: int = signal.SIGKILL) -> subprocess.Popen
     return proc
 
 
+def _status(out: Path) -> str | None:
+    try:
+        return json.loads((out / "summary.json").read_text())["status"]
+    except (OSError, ValueError, KeyError):
+        return None
+
+
 def _assert_same_outputs(ref: Path, out: Path) -> None:
     """The outputs of ``out`` equal those of ``ref``: CSV files byte for byte, every
     variable and attribute of fields.nc bit for bit (``history`` holds the creation date),
@@ -223,18 +230,20 @@ def test_sigkill_at_random_moments_then_resume_is_bitwise(cases, tmp_path):
     ckpt = out / CHECKPOINT_NAME
     rng = random.Random(13)
     kills = 0
+    def progressed(proc, before):
+        return (ckpt.exists() and ckpt.stat().st_mtime_ns != before) or proc.poll() is not None
+
     while True:
         before = ckpt.stat().st_mtime_ns if ckpt.exists() else None
         proc = _start(case, out, *(("--resume",) if before is not None else ()))
         try:
-            _wait_for(lambda: (ckpt.exists() and ckpt.stat().st_mtime_ns != before)
-                      or proc.poll() is not None)
+            _wait_for(lambda p=proc, b=before: progressed(p, b))
             time.sleep(rng.uniform(0.0, 1.2))
         finally:
             if proc.poll() is None:
                 kills += 1
             _kill(proc)
-        if proc.returncode == 0:
+        if proc.returncode == 0 or _status(out) == "completed":  # done (killed on its way out)
             break
         assert proc.returncode == -signal.SIGKILL, proc.err
         assert (out / ".flotsim.lock").exists()  # left behind by the killed run, not stuck
