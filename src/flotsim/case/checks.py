@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from typing import TYPE_CHECKING
 
 from flotsim.errors import CaseError
@@ -19,17 +20,86 @@ def check_case(case: Case) -> None:
     extent = [x1 - x0]
     if s.grid.y is not None:
         extent.append(s.grid.y[1] - s.grid.y[0])
+    if not all(math.isfinite(e) for e in extent):
+        _fail(src, "grid", f"the domain extent {extent} m is not a finite number")
     if s.grid.cell_size > min(extent):
         _fail(src, "grid.cell_size",
               f"{s.grid.cell_size} m is larger than the domain ({min(extent):g} m)")
-    cells = math.prod(round(e / s.grid.cell_size) for e in extent)
-    if cells > 200_000_000:
-        _fail(src, "grid.cell_size", f"{cells:.3g} cells is more than this machine can hold")
+    _check_memory(case, extent)
     if s.time.output_interval is not None and s.time.output_interval > s.time.end:
         _fail(src, "time.output_interval", "is longer than time.end")
     _check_gauges(case)
     _check_structures(case)
     _check_debris(case)
+
+
+#: bytes per grid cell a model needs at its peak (state, sources, workspace, build
+#: temporaries; measured 120 B/cell building a 2-million-cell model, plus outputs)
+BYTES_PER_CELL = 160
+#: bytes per body (state, contact history and its spare, event slots, work arrays)
+BYTES_PER_BODY = 4096
+#: bytes per grid cell under a body's footprint (counter-force spreading lists)
+BYTES_PER_FOOTPRINT_CELL = 32
+
+
+def machine_memory() -> int:
+    """Physical memory of this machine (bytes)."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):  # not POSIX: no limit known
+        return 2**63
+
+
+def _count(n: float, log10: float | None = None) -> str:
+    """A large count readably: ``2.5e+09``, or ``10^16`` for the enormous."""
+    return f"{n:.3g}" if n < 1e15 else f"10^{log10 if log10 is not None else math.log10(n):.0f}"
+
+
+def _bytes(n: float) -> str:
+    if not n < 1e15:
+        return f"10^{math.log10(n):.0f} bytes" if math.isfinite(n) else "more than 10^300 bytes"
+    for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
+        if n >= size:
+            return f"{n / size:.3g} {unit}"
+    return f"{n:.3g} bytes"
+
+
+def memory_estimate(case: Case, extent: list[float]) -> tuple[float, float, float]:
+    """Cells, footprint cells of the bodies, and bytes (floats: no overflow) of a case."""
+    s = case.spec
+    size = s.grid.cell_size
+    log_cells = sum(max(0.0, math.log10(e) - math.log10(size)) for e in extent)
+    cells = 10.0**log_cells if log_cells < 300 else math.inf
+    footprint = 0.0
+    for body in s.debris:
+        reach = max(v for v in (body.length, body.radius, body.width) if v is not None)
+        across = 2.0 * reach / size + 3.0
+        footprint += across * (across if len(extent) > 1 else 1.0)
+    need = (cells * BYTES_PER_CELL + len(s.debris) * BYTES_PER_BODY
+            + footprint * BYTES_PER_FOOTPRINT_CELL)
+    return cells, footprint, need
+
+
+def _log_cells(case: Case, extent: list[float]) -> float:
+    size = case.spec.grid.cell_size
+    return sum(max(0.0, math.log10(e) - math.log10(size)) for e in extent)
+
+
+def _check_memory(case: Case, extent: list[float]) -> None:
+    """Refuse, before anything is allocated, a case needing more memory than the machine."""
+    s = case.spec
+    cells, footprint, need = memory_estimate(case, extent)
+    have = machine_memory()
+    if need <= have:
+        return
+    g = s.grid
+    dims = f"x = {list(g.x)}" + (f", y = {list(g.y)}" if g.y is not None else "")
+    body = (f" and {len(s.debris)} bodies covering {footprint:.3g} cells"
+            if s.debris else "")
+    key = "grid.cell_size" if cells * BYTES_PER_CELL > have / 2 or not s.debris else "debris"
+    _fail(case.source, key,
+          f"{dims}, cell_size = {g.cell_size:g} needs {_count(cells, _log_cells(case, extent))}"
+          f" cells{body} ({_bytes(need)} of memory); this machine has {_bytes(have)}")
 
 
 def _fail(source: str, key: str, message: str) -> None:

@@ -129,9 +129,44 @@ def _item_name(data: dict | None, loc: tuple) -> str | None:
     return None
 
 
+def _value_at(data: Any, loc: tuple) -> Any:
+    """The input value at a (cleaned) error location, or None when it cannot be found."""
+    for part in loc:
+        try:
+            data = data[part]
+        except (KeyError, IndexError, TypeError):
+            return None
+    return data
+
+
+def _best_error(errors: list[dict], data: dict | None) -> tuple[dict, int]:
+    """The error to report and the number of other keys with errors.
+
+    A value that fails a union (``east = "wall"`` or a table) gets one error per branch;
+    the first is often the wrong branch ("Input should be 'wall' or 'open'" for a
+    malformed hydrograph table).  The deepest error of the key is the branch that matched
+    furthest; on a tie, a table's input prefers the table branch's error.
+    """
+    first = _clean_loc(errors[0]["loc"])
+    same = [e for e in errors if _clean_loc(e["loc"])[: len(first)] == first]
+    others = {_clean_loc(e["loc"]) for e in errors if e not in same}
+    value = _value_at(data, first)
+
+    def rank(e: dict) -> tuple[int, int]:
+        return len(e["loc"]), int(isinstance(value, dict) and e["type"] != "literal_error")
+
+    return max(same, key=rank), len(others)
+
+
+_UNION_MESSAGES = {
+    "union_tag_not_found": "a table here needs a 'type' key",
+    "model_attributes_type": "should be a string or a table",
+}
+
+
 def _case_error(exc: ValidationError, source: str, text: str | None,
                 data: dict | None = None) -> CaseError:
-    err = exc.errors()[0]
+    err, n_more = _best_error(exc.errors(), data)
     loc = _clean_loc(err["loc"])
     key = format_key(loc)
     msg = err["msg"]
@@ -139,10 +174,12 @@ def _case_error(exc: ValidationError, source: str, text: str | None,
         msg = "unknown key"
     elif err["type"] == "missing":
         msg = "required key is missing"
+    elif err["type"] in _UNION_MESSAGES and len(err["loc"]) > len(loc):
+        msg = _UNION_MESSAGES[err["type"]]
     msg = msg.removeprefix("Value error, ")
     line = locate(text, loc) if text else None
     where = f" (line {line})" if line else ""
-    more = f" (+{len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
+    more = f" (+{n_more} more)" if n_more else ""
     name = _item_name(data, loc)
     kind = {"debris": "body", "gauges": "gauge", "structures": "structure"}.get(loc[0], "")
     who = f"{kind} {name!r}: " if name else ""
@@ -152,11 +189,13 @@ def _case_error(exc: ValidationError, source: str, text: str | None,
 def _clean_loc(loc: tuple) -> tuple:
     """Drop pydantic's union-branch labels from an error location."""
     out = []
+    tag_next = False
     for part in loc:
-        if isinstance(part, str) and (
-            part in ("discharge", "level", "wall", "open") and out
-            and out[-1] in ("west", "east", "south", "north")
-        ):
+        if tag_next:  # the tag after a tagged union: "level" in east.<tagged-union>.level.level
+            tag_next = False
+            continue
+        if isinstance(part, str) and part.startswith("tagged-union["):
+            tag_next = True
             continue
         if isinstance(part, str) and ("[" in part or part.startswith("function-")):
             continue

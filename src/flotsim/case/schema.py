@@ -28,14 +28,15 @@ def _check_range(v: Pair | None, what: str) -> Pair | None:
     return v
 
 
-def _check_table(v: list[Pair] | None, what: str) -> list[Pair] | None:
+def _check_table(v: list[Pair] | None, what: str, axis: str = "position"
+                 ) -> list[Pair] | None:
     if v is None:
         return v
     if len(v) < 2:
-        raise ValueError(f"{what} needs at least two [position, value] rows")
+        raise ValueError(f"{what} needs at least two [{axis}, value] rows")
     xs = [p[0] for p in v]
     if any(b <= a for a, b in zip(xs, xs[1:], strict=False)):
-        raise ValueError(f"{what} positions must increase strictly")
+        raise ValueError(f"{what} {axis}s must increase strictly")
     return v
 
 
@@ -166,7 +167,7 @@ class DischargeBoundary(_Strict):
     @classmethod
     def _q(cls, v):
         if isinstance(v, list):
-            _check_table(v, "q")
+            _check_table(v, "q", "time")
             if any(p[1] < 0 for p in v):
                 raise ValueError("q must be >= 0 (discharge into the domain)")
         elif v < 0:
@@ -184,7 +185,7 @@ class LevelBoundary(_Strict):
     @classmethod
     def _lvl(cls, v):
         if isinstance(v, list):
-            _check_table(v, "level")
+            _check_table(v, "level", "time")
         return v
 
 
