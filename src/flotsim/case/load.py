@@ -162,6 +162,8 @@ _UNION_MESSAGES = {
     "union_tag_not_found": "a table here needs a 'type' key",
     "model_attributes_type": "should be a string or a table",
 }
+#: plain words for pydantic's messages about a section given as something else
+_TABLE_MESSAGES = {"model_type", "model_attributes_type"}
 
 
 def _case_error(exc: ValidationError, source: str, text: str | None,
@@ -176,6 +178,8 @@ def _case_error(exc: ValidationError, source: str, text: str | None,
         msg = "required key is missing"
     elif err["type"] in _UNION_MESSAGES and len(err["loc"]) > len(loc):
         msg = _UNION_MESSAGES[err["type"]]
+    elif err["type"] in _TABLE_MESSAGES:
+        msg = f"should be a table, got {type(err.get('input')).__name__} {err.get('input')!r:.40}"
     msg = msg.removeprefix("Value error, ")
     line = locate(text, loc) if text else None
     where = f" (line {line})" if line else ""
