@@ -235,7 +235,8 @@ def test_sigkill_at_random_moments_then_resume_is_bitwise(cases, tmp_path):
 
     while True:
         before = ckpt.stat().st_mtime_ns if ckpt.exists() else None
-        proc = _start(case, out, *(("--resume",) if before is not None else ()))
+        resume = ("--resume",) if before is not None else ()
+        proc = _start(case, out, "--checkpoint-every", "0.3", *resume)  # also mid-interval
         try:
             _wait_for(lambda p=proc, b=before: progressed(p, b))
             time.sleep(rng.uniform(0.0, 1.2))

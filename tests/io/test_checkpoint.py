@@ -133,6 +133,32 @@ def test_coupled_model_every_attribute_restored_and_continues_bitwise(tmp_path):
     assert np.shares_memory(fresh._fa.eta, fresh.flow._eta)
 
 
+def test_records_shared_between_lists_and_open_events_roundtrip(tmp_path):
+    """An impact event both pending for impacts.csv and in the last step's report (as after
+    a step that ended a contact) is a value: kept at both places."""
+    from flotsim.dem import ImpactEvent
+
+    case = loads(CASE + DEBRIS)
+    model = build_model(case)
+    _advance(model, 5)
+    event = ImpactEvent(body=1, body_name="b", target="pier", t_start=0.1, t_end=0.2,
+                        peak_force=3.5, impulse=0.01)
+    model.pending_impacts = [event]
+    model.last_report.impacts.append(event)
+    model.bodies.event_count[0] = 1  # an open wall contact event
+    model.bodies.event_target[0, 0] = 2
+    model.bodies.event_peak[0, 0] = 12.5
+    state = _roundtrip(model, tmp_path)
+    fresh = build_model(case)
+    ck.restore_of(fresh, state)
+    assert fresh.pending_impacts == [event] and fresh.last_report.impacts[-1] == event
+    assert fresh.bodies.event_peak[0, 0] == 12.5 and fresh.bodies.event_target[0, 0] == 2
+    # a stateful object reachable twice would be restored twice: refused
+    model.extra_flow = model.flow
+    with pytest.raises(TypeError, match="same object"):
+        ck.encode_tree(ck.state_of(model))
+
+
 def test_a_new_attribute_is_checkpointed_or_refused(tmp_path):
     case = loads(CASE)
     model = build_model(case)

@@ -155,12 +155,15 @@ class _Encoder:
             return {"__rng__": value.bit_generator.state}
         if isinstance(value, np.random.RandomState):
             return {"__randomstate__": self.encode(value.get_state(legacy=False), path)}
-        if id(value) in self._seen:
-            raise TypeError(f"{path}: the same object is also at {self._seen[id(value)]}; "
-                            "list one of them in STATIC_ATTRIBUTES")
-        self._seen[id(value)] = path
         if hasattr(value, "checkpoint_state") or not dataclasses.is_dataclass(value):
+            # a stateful object is restored in place, once: two references to it would
+            # restore it twice (or the second from the first's state)
+            if id(value) in self._seen:
+                raise TypeError(f"{path}: the same object is also at {self._seen[id(value)]};"
+                                " list one of them in STATIC_ATTRIBUTES")
+            self._seen[id(value)] = path
             return {"__state__": self.encode(state_of(value, path), path)}
+        # a dataclass is a value (e.g. an impact event in two lists): copied at each place
         fields = {f.name: self.encode(getattr(value, f.name), f"{path}.{f.name}")
                   for f in dataclasses.fields(value)}
         return {"__dataclass__": _qualname(value), "fields": fields}
