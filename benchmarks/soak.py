@@ -6,7 +6,7 @@
 The case (built through the case loader): a 100 m x 50 m basin at 0.5 m cells (20,000
 cells) with its bed at +250 m, 1 m of water, a west boundary whose level is a train of
 waves (0.3 m, 20 s period), walls elsewhere; 1,000 bodies (discs, logs, boxes of 0.3-0.8 m)
-on a jittered lattice.  It runs through the real run loop with its outputs (gauges, debris,
+on a jittered lattice in x 6-56 m.  It runs through the real run loop with its outputs (gauges, debris,
 impacts, fields) and a checkpoint every ``--checkpoint-every`` wall-clock seconds, for
 ``--minutes`` of wall-clock time (default 60) or ``--max-steps`` steps (default 10^7).
 
@@ -49,11 +49,11 @@ def rss_bytes() -> int:
 
 
 def bodies(n: int = 1000, seed: int = 3) -> list[dict]:
-    """``n`` body tables on a jittered lattice in x 25-75 m, y 3-47 m (no overlaps)."""
+    """``n`` body tables on a jittered lattice in x 6-56 m, y 3-47 m (no overlaps)."""
     rng = np.random.default_rng(seed)
     cols = int(math.ceil(math.sqrt(n * 50.0 / 44.0)))
     rows = int(math.ceil(n / cols))
-    xs = np.linspace(25.0, 75.0, cols)
+    xs = np.linspace(6.0, 56.0, cols)
     ys = np.linspace(3.0, 47.0, rows)
     out = []
     for k in range(n):
@@ -173,7 +173,9 @@ def main(argv: list[str] | None = None) -> int:
           f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.1f} MiB")
     print(f"relative mass error: max {max(x[4] for x in s):.2e}, final {s[-1][4]:.2e}")
     print(f"momentum ledger residual (flow's loss - bodies' fluid gain) / exchanged: "
-          f"{s[-1][5]:.2e}; summary's debris_relative_momentum_imbalance "
+          f"{s[-1][5]:.2e} of {probe.exchanged:.4g} N s exchanged (residual "
+          f"{np.abs(probe.residual).sum():.3g} N s); summary's "
+          "debris_relative_momentum_imbalance "
           f"{model.summary()['debris_relative_momentum_imbalance']:.2e}")
     return 0
 
