@@ -5,10 +5,11 @@
 
 The case (built through the case loader): a 100 m x 50 m basin at 0.5 m cells (20,000
 cells) with its bed at +250 m, 1 m of water, a west boundary whose level is a train of
-waves (0.3 m, 20 s period), walls elsewhere; 1,000 bodies (discs, logs, boxes of 0.3-0.8 m)
-on a jittered lattice in x 6-56 m.  It runs through the real run loop with its outputs (gauges, debris,
-impacts, fields) and a checkpoint every ``--checkpoint-every`` wall-clock seconds, for
-``--minutes`` of wall-clock time (default 60) or ``--max-steps`` steps (default 10^7).
+waves (0.3 m, 20 s period), walls elsewhere; 1,000 bodies (discs, logs, boxes of
+0.3-0.8 m) on a jittered lattice in x 6-56 m.  It runs through the real run loop with its
+outputs (gauges, debris, impacts, fields) and a checkpoint every ``--checkpoint-every``
+wall-clock seconds, for ``--minutes`` of wall-clock time (default 60) or ``--max-steps``
+steps (default 10^7).
 
 Every ``--sample`` seconds it samples the resident memory (RSS), the mass balance
 (|V - V0 + outflow| / V0, the outflow counting what entered as negative) and the two-way
