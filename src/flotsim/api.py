@@ -222,10 +222,9 @@ def _run_locked(case: Case, model: Any, out: Path, saved: dict | None, progress:
         summary["error"] = f"cannot write outputs: {exc.strerror or exc}"
         with contextlib.suppress(UserError):
             write_summary(out / "summary.json", summary)
-        where = getattr(exc, "filename", None) or out
-        raise UserError(f"cannot write outputs in {out} ({Path(where).name}): "
-                        f"{exc.strerror or exc}; what was written so far stays readable"
-                        ) from None
+        where = f" ({Path(exc.filename).name})" if getattr(exc, "filename", None) else ""
+        raise UserError(f"cannot write outputs in {out}{where}: {exc.strerror or exc}; "
+                        "what was written so far stays readable") from None
     summary = _summary(case, sim, flow, initial_volume, model)
     write_summary(out / "summary.json", summary)
     if spec.output.plots if plots is None else plots:

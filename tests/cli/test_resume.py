@@ -344,7 +344,9 @@ def test_resume_refusals_one_error_line(cases, tmp_path):
 def test_full_disk_exits_2_and_outputs_stay_readable(cases, tmp_path):
     case, _ = cases["flow"]
     out = tmp_path / "run"
-    limit = 600_000  # bytes per file: fields.nc outgrows it (EFBIG, as a full disk's ENOSPC)
+    # bytes per file: fields.nc (340 kB empty, ~17 kB per record, each needing room for
+    # 1.3 MB uncompressed) outgrows it after a few records (EFBIG, like a full disk)
+    limit = 1_730_000
 
     def cap():
         resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
@@ -358,3 +360,6 @@ def test_full_disk_exits_2_and_outputs_stay_readable(cases, tmp_path):
     assert len(gauges) > 0 and gauges["depth"].notna().all()
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "failed"
+    with xr.open_dataset(out / "fields.nc") as ds:  # stopped before a record that would
+        assert 1 <= ds.sizes["time"] < 7  # not fit: the file stays readable
+        assert np.isfinite(ds["depth"].values).all()

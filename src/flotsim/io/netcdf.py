@@ -28,8 +28,11 @@ All numeric variables are float64 (so tests can compare values exactly).  Time u
 from __future__ import annotations
 
 import datetime as _dt
+import errno
 import json
 import os
+import resource
+import shutil
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
@@ -313,6 +316,7 @@ class FieldWriter:
             if arr.shape != self._shape:
                 raise ValueError(f"{name} has shape {arr.shape}, expected {self._shape}")
         n = self.n_records
+        self._ensure_room(sum(a.nbytes for a in arrays.values()))
         try:
             for name, arr in arrays.items():
                 self._ds[name][n, ...] = arr
@@ -323,6 +327,25 @@ class FieldWriter:
         except RuntimeError as exc:  # HDF5 write errors (full disk, lost folder)
             raise OSError(f"{self.path}: {exc}") from None
         self._last_time = t
+
+    def _ensure_room(self, nbytes: int) -> None:
+        """Refuse a record that may not fit on the disk (or under the file-size limit).
+
+        An HDF5 file whose write fails half-way can become unreadable, so a full disk must
+        stop the run before the record, leaving the file as it was after the last one.
+        """
+        need = nbytes + (1 << 16)  # uncompressed record plus metadata: an upper bound
+        try:
+            free = shutil.disk_usage(self.path.parent).free
+        except OSError:
+            free = None
+        if free is not None and free < need:
+            raise OSError(errno.ENOSPC, f"No space left on device (the next record needs "
+                          f"{need / 1e6:.3g} MB)", str(self.path))
+        soft, _ = resource.getrlimit(resource.RLIMIT_FSIZE)
+        if soft != resource.RLIM_INFINITY and self.path.stat().st_size + need > soft:
+            raise OSError(errno.EFBIG, "File too large (the process's file-size limit)",
+                          str(self.path))
 
     def _write_bodies(self, index: int, bodies: Mapping[str, np.ndarray]) -> None:
         if self._bodies is None:
