@@ -591,6 +591,7 @@ class Checkpointer:
         self.every = every
         self.run_state = dict(run_state or {})
         self.resume_hint = resume_hint or f"flotsim run CASE --out {folder} --resume"
+        self.case_sha256 = case_digest(case)  # once: a long hydrograph takes a while
         self.stop_signal: int | None = None
         self.written = 0
         self._next_k = 1
@@ -634,7 +635,7 @@ class Checkpointer:
             "version": VERSION,
             "flotsim_version": __version__,
             "case_name": self.case.spec.name,
-            "case_sha256": case_digest(self.case),
+            "case_sha256": self.case_sha256,
             "time": float(t),
             "steps": int(sim.stats.steps),
             "random_state": "none (flotsim draws no random numbers)",
