@@ -154,6 +154,9 @@ def run(case: Case | str | Path, out: str | Path | None = None, *, overwrite: bo
     saved = _check_resume(case, out) if resume else None
     lock = RunLock(out)
     lock.check()
+    if not resume and not overwrite and (out / CHECKPOINT_NAME).is_file():
+        raise UserError(f"output directory {out} holds the checkpoint of an unfinished run: "
+                        "continue it with --resume, or replace it with --overwrite")
     if not resume:
         out = prepare_output_dir(out, overwrite)
     lock.acquire()

@@ -319,6 +319,7 @@ def test_resume_refusals_one_error_line(cases, tmp_path):
     other.write_text(FLOW.replace("end = 1.5", "end = 1.25"))
     checks = [
         (_run(other, out, "--resume"), "another case"),
+        (_run(case, out), "unfinished run"),
         (_run(case, tmp_path / "nothing", "--resume"), "not found"),
         (_run(case, ref, "--resume"), "complete"),
         (_run(case, out, "--resume", "--overwrite"), "exclude"),
