@@ -274,3 +274,44 @@ def test_run_lock_refuses_a_live_run_and_takes_over_a_dead_ones(tmp_path):
     with ck.RunLock(tmp_path) as held:  # the dead process's lock is not stuck
         assert held.path.read_text().split()[0] == str(os.getpid())
     assert not held.path.exists()
+
+
+class _MaximaObserver:
+    """A per-step observer with its own checkpoint methods (like the maxima observer)."""
+
+    def __init__(self, shape):
+        self.max_depth = np.zeros(shape)
+        self.calls = 0
+
+    def checkpoint_state(self) -> dict:
+        return {"max_depth": self.max_depth.copy(), "calls": self.calls}
+
+    def restore_state(self, state: dict) -> None:
+        self.max_depth[...] = state["max_depth"]
+        self.calls = state["calls"]
+
+
+def test_run_loop_state_includes_any_observer_attribute(tmp_path):
+    """The run loop checkpoints every attribute, so an observer list added to it later is
+    kept through the observers' own methods, with the schedules and the statistics."""
+    from flotsim.simulation import Simulation
+
+    case = loads(CASE)
+
+    def loop():
+        model = build_model(case)
+        sim = Simulation(model, 1.0, 0.45, [], cells=model.grid.cells, progress=False)
+        sim.observers = [_MaximaObserver(model.depth.shape)]
+        return sim
+
+    sim = loop()
+    _advance(sim.model, 5)
+    sim.observers[0].max_depth[:] = sim.model.depth
+    sim.observers[0].calls = 5
+    sim.stats.steps = 5
+    state = _roundtrip(sim, tmp_path)
+    fresh = loop()
+    ck.restore_of(fresh, state)
+    assert fresh.observers[0].calls == 5 and fresh.stats.steps == 5
+    assert np.array_equal(fresh.observers[0].max_depth, sim.model.depth)
+    assert np.array_equal(fresh.model.depth, sim.model.depth)
