@@ -209,10 +209,19 @@ def _assert_same_outputs(ref: Path, out: Path) -> None:
 
 @pytest.fixture(scope="module")
 def cases(tmp_path_factory):
-    """The two case files and their uninterrupted reference runs."""
+    """The two case files and their uninterrupted reference runs.
+
+    Each case is first run briefly, so that its kernels are compiled and cached before the
+    reference runs: code compiled in the running process can differ from the same code
+    loaded from Numba's cache in the last bits (seen on 40,000 cells), and every resumed
+    run loads it from the cache."""
     root = tmp_path_factory.mktemp("resume")
     out = {}
     for name, text in (("coupled", COUPLED), ("flow", FLOW)):
+        warm = root / f"warm-{name}.toml"
+        warm.write_text(text.replace("end = ", "end = 0.05 # ", 1)
+                        .replace("output_interval = 0.25", "output_interval = 0.05"))
+        assert _run(warm, root / f"warm-{name}").returncode == 0
         path = root / f"{name}.toml"
         path.write_text(text)
         ref = root / f"ref-{name}"
