@@ -177,7 +177,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{s[-1][5]:.2e} of {probe.exchanged:.4g} N s exchanged (residual "
           f"{np.abs(probe.residual).sum():.3g} N s); summary's "
           "debris_relative_momentum_imbalance "
-          f"{model.summary()['debris_relative_momentum_imbalance']:.2e}")
+          f"{model.summary().get('debris_relative_momentum_imbalance', float('nan')):.2e}")
     return 0
 
 
