@@ -35,23 +35,30 @@ def main(argv: list[str] | None = None) -> int:
     counts: collections.Counter = collections.Counter()
     failures: list[str] = []
 
-    @seed(args.seed)
-    @settings(max_examples=args.examples, deadline=None, database=None,
-              suppress_health_check=list(HealthCheck))
-    @given(mutated_cases(folder))
-    def check(tree):
+    def check_from(start: int, n: int) -> None:
+        @seed(start)
+        @settings(max_examples=n, deadline=None, database=None,
+                  suppress_health_check=list(HealthCheck))
+        @given(mutated_cases(folder))
+        def check(tree):
+            try:
+                counts[outcome(tree, folder)] += 1
+            except Exception:
+                counts["failed"] += 1
+                failures.append(f"{tree!r}\n{traceback.format_exc()}")
+                raise
+
         try:
-            counts[outcome(tree, folder)] += 1
-        except Exception:
-            counts["failed"] += 1
-            failures.append(f"{tree!r}\n{traceback.format_exc()}")
-            raise
+            check()
+        except Exception:  # hypothesis re-raises the (shrunk) failure
+            pass
 
     t0 = time.perf_counter()
-    try:
-        check()
-    except Exception:  # hypothesis re-raises the (shrunk) failure
-        pass
+    k = 0
+    # hypothesis may end a run early (it judges the space explored): new seeds until done
+    while sum(counts.values()) < args.examples and not failures and k < 1000:
+        check_from(args.seed + k, min(1000, args.examples - sum(counts.values())))
+        k += 1
     wall = time.perf_counter() - t0
     total = sum(counts.values())
     print(f"seed {args.seed}: {total} mutated cases in {wall:.1f} s: "
