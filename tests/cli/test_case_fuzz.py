@@ -1,7 +1,7 @@
 """Property-based fuzzing of the case loader: every mutation of a valid built-in case ends
 in a valid model or in one ``error:`` line (exit code 2), never in a traceback.
 
-A few hundred examples here (about a minute); ``benchmarks/fuzz_case.py`` runs more.
+A few hundred examples here (500, about 10 s); ``benchmarks/fuzz_case.py`` runs more.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from tests.cli.case_mutations import mutated_cases, outcome
 
 FOLDER = Path(tempfile.mkdtemp(prefix="flotsim-fuzz-"))
-EXAMPLES = int(os.environ.get("FLOTSIM_FUZZ_EXAMPLES", "300"))
+EXAMPLES = int(os.environ.get("FLOTSIM_FUZZ_EXAMPLES", "500"))
 
 
 @settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
