@@ -4,7 +4,8 @@
 * :mod:`flotsim.io.netcdf` -- incremental CF NetCDF4 output of fields and bodies
   (``fields.nc``);
 * :mod:`flotsim.io.tables` -- incremental CSV time series and the JSON run summary;
-* :mod:`flotsim.io.outdir` -- creating (and safely overwriting) the output directory.
+* :mod:`flotsim.io.outdir` -- creating (and safely overwriting) the output directory;
+* :mod:`flotsim.io.checkpoint` -- checkpoints (``checkpoint.npz``), resume, the run lock.
 """
 
 from __future__ import annotations
