@@ -37,6 +37,7 @@ FLOTSIM_OUTPUTS: tuple[str, ...] = (
     "case.toml",
     "checkpoint.npz",
     ".checkpoint.npz.tmp",
+    ".fields.nc.tmp",
     LOCK_NAME,
     "*.png",
     "*.gif",
