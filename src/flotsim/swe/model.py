@@ -321,7 +321,7 @@ class ShallowWaterModel:
     # ------------------------------------------------------------------ checkpoints
     #: attributes rebuilt from the case file, not part of a checkpoint
     CHECKPOINT_STATIC = ("grid", "parameters", "boundaries", "structures", "_faces",
-                         "_kernels")
+                         "_kernels", "segments", "_conditions")
 
     def checkpoint_state(self) -> dict:
         """Every other attribute (padded state and sources with ghosts, clock, mass ledger,
