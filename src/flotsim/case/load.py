@@ -190,6 +190,10 @@ def _case_error(exc: ValidationError, source: str, text: str | None,
     return CaseError(f"{source}: {key}: {who}{msg}{where}{more}", key=key)
 
 
+#: the type tags of the boundary tables (the discriminated unions of the schema)
+_TAGS = ("discharge", "level", "wall", "open", "wave")
+
+
 def _clean_loc(loc: tuple) -> tuple:
     """Drop pydantic's union-branch labels from an error location."""
     out = []
@@ -201,6 +205,9 @@ def _clean_loc(loc: tuple) -> tuple:
         if isinstance(part, str) and part.startswith("tagged-union["):
             tag_next = True
             continue
+        if (isinstance(part, str) and part in _TAGS and len(out) == 2
+                and out[0] == "boundary_segments" and isinstance(out[1], int)):
+            continue  # a list item's union tag comes without a label: segments[0].<tag>.q
         if isinstance(part, str) and ("[" in part or part.startswith("function-")):
             continue
         out.append(part)
