@@ -113,8 +113,10 @@ def _inflow_depth_kernel(q, h_inside, w_inside, g):
 
 def fill_prescribed_ghosts(side: str, bc: Boundary, t: float, eta: np.ndarray,
                            qx: np.ndarray, qy: np.ndarray, z: np.ndarray, g: float,
-                           h_dry: float) -> None:
-    """Set level and discharge of a prescribed side's ghost cells at time ``t`` (in place)."""
+                           h_dry: float, datum: float = 0.0) -> None:
+    """Set level and discharge of a prescribed side's ghost cells at time ``t`` (in place).
+
+    ``eta`` and ``z`` are relative to ``datum`` (m), the prescribed level is absolute."""
     ghost, inside, axis, direction = ghost_slices(side)
     z_in = z[inside]
     z[ghost] = z_in
@@ -125,7 +127,7 @@ def fill_prescribed_ghosts(side: str, bc: Boundary, t: float, eta: np.ndarray,
     normal_in, tangent_in = (u_in, v_in) if axis == 1 else (v_in, u_in)
     value = bc.value_at(t)
     if bc.type == "level":
-        h_g = np.maximum(value - z_in, 0.0)
+        h_g = np.maximum(value - datum - z_in, 0.0)
         qn = h_g * normal_in
         qt = h_g * tangent_in
     else:  # discharge into the domain

@@ -263,7 +263,7 @@ class ShallowWaterModel:
             bc = self.boundaries[side]
             if bc.type in ("level", "discharge"):
                 fill_prescribed_ghosts(side, bc, self.time, self._eta, self._qx, self._qy,
-                                       self._z, p.gravity, p.dry_depth)
+                                       self._z, p.gravity, p.dry_depth, self.datum)
 
     def time_step(self, dt: float) -> StepStats:
         """Advance the flow by ``dt`` seconds (MUSCL-Hancock predictor and corrector).
