@@ -129,11 +129,46 @@ def _item_name(data: dict | None, loc: tuple) -> str | None:
     return None
 
 
+def _value_at(data: Any, loc: tuple) -> Any:
+    """The input value at a (cleaned) error location, or None when it cannot be found."""
+    for part in loc:
+        try:
+            data = data[part]
+        except (KeyError, IndexError, TypeError):
+            return None
+    return data
+
+
+def _best_error(errors: list[dict], data: dict | None) -> tuple[dict, int]:
+    """The error to report and the number of other keys with errors.
+
+    A value that fails a union (``east = "wall"`` or a table) gets one error per branch;
+    the first is often the wrong branch ("Input should be 'wall' or 'open'" for a
+    malformed hydrograph table).  The deepest error of the key is the branch that matched
+    furthest; on a tie, a table's input prefers the table branch's error.
+    """
+    first = _clean_loc(errors[0]["loc"])
+    same = [e for e in errors if _clean_loc(e["loc"])[: len(first)] == first]
+    others = {_clean_loc(e["loc"]) for e in errors if e not in same}
+    value = _value_at(data, first)
+
+    def rank(e: dict) -> tuple[int, int]:
+        return len(e["loc"]), int(isinstance(value, dict) and e["type"] != "literal_error")
+
+    return max(same, key=rank), len(others)
+
+
+_UNION_MESSAGES = {
+    "union_tag_not_found": "a table here needs a 'type' key",
+    "model_attributes_type": "should be a string or a table",
+}
+#: plain words for pydantic's messages about a section given as something else
+_TABLE_MESSAGES = {"model_type", "model_attributes_type"}
+
+
 def _case_error(exc: ValidationError, source: str, text: str | None,
                 data: dict | None = None) -> CaseError:
-    errors = exc.errors()
-    # a table given for a side fails the plain-string branch too: report the table's error
-    err = next((e for e in errors if not str(e["loc"][-1]).startswith("literal[")), errors[0])
+    err, n_more = _best_error(exc.errors(), data)
     loc = _clean_loc(err["loc"])
     key = format_key(loc)
     msg = err["msg"]
@@ -141,26 +176,38 @@ def _case_error(exc: ValidationError, source: str, text: str | None,
         msg = "unknown key"
     elif err["type"] == "missing":
         msg = "required key is missing"
+    elif err["type"] in _UNION_MESSAGES and len(err["loc"]) > len(loc):
+        msg = _UNION_MESSAGES[err["type"]]
+    elif err["type"] in _TABLE_MESSAGES:
+        msg = f"should be a table, got {type(err.get('input')).__name__} {err.get('input')!r:.40}"
     msg = msg.removeprefix("Value error, ")
     line = locate(text, loc) if text else None
     where = f" (line {line})" if line else ""
-    more = f" (+{len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
+    more = f" (+{n_more} more)" if n_more else ""
     name = _item_name(data, loc)
     kind = {"debris": "body", "gauges": "gauge", "structures": "structure"}.get(loc[0], "")
     who = f"{kind} {name!r}: " if name else ""
     return CaseError(f"{source}: {key}: {who}{msg}{where}{more}", key=key)
 
 
+#: the type tags of the boundary tables (the discriminated unions of the schema)
+_TAGS = ("discharge", "level", "wall", "open", "wave")
+
+
 def _clean_loc(loc: tuple) -> tuple:
     """Drop pydantic's union-branch labels from an error location."""
     out = []
+    tag_next = False
     for part in loc:
-        if isinstance(part, str) and (
-            part in ("discharge", "level", "wall", "open", "wave") and out
-            and (out[-1] in ("west", "east", "south", "north")
-                 or (isinstance(out[-1], int) and out[:1] == ["boundary_segments"]))
-        ):
+        if tag_next:  # the tag after a tagged union: "level" in east.<tagged-union>.level.level
+            tag_next = False
             continue
+        if isinstance(part, str) and part.startswith("tagged-union["):
+            tag_next = True
+            continue
+        if (isinstance(part, str) and part in _TAGS and len(out) == 2
+                and out[0] == "boundary_segments" and isinstance(out[1], int)):
+            continue  # a list item's union tag comes without a label: segments[0].<tag>.q
         if isinstance(part, str) and ("[" in part or part.startswith("function-")):
             continue
         out.append(part)

@@ -18,7 +18,8 @@ Hydrograph = float | list[Pair]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # NaN and infinities are refused everywhere (time.end = inf would run for ever)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 def _check_range(v: Pair | None, what: str) -> Pair | None:
@@ -27,14 +28,15 @@ def _check_range(v: Pair | None, what: str) -> Pair | None:
     return v
 
 
-def _check_table(v: list[Pair] | None, what: str) -> list[Pair] | None:
+def _check_table(v: list[Pair] | None, what: str, axis: str = "position"
+                 ) -> list[Pair] | None:
     if v is None:
         return v
     if len(v) < 2:
-        raise ValueError(f"{what} needs at least two [position, value] rows")
+        raise ValueError(f"{what} needs at least two [{axis}, value] rows")
     xs = [p[0] for p in v]
     if any(b <= a for a, b in zip(xs, xs[1:], strict=False)):
-        raise ValueError(f"{what} positions must increase strictly")
+        raise ValueError(f"{what} {axis}s must increase strictly")
     return v
 
 
@@ -207,7 +209,7 @@ class DischargeBoundary(_SeriesKeys):
     @classmethod
     def _q(cls, v):
         if isinstance(v, list):
-            _check_table(v, "q")
+            _check_table(v, "q", "time")
             if any(p[1] < 0 for p in v):
                 raise ValueError("q must be >= 0 (discharge into the domain)")
         elif v is not None and v < 0:
@@ -229,7 +231,7 @@ class LevelBoundary(_SeriesKeys):
     @classmethod
     def _lvl(cls, v):
         if isinstance(v, list):
-            _check_table(v, "level")
+            _check_table(v, "level", "time")
         return v
 
     @model_validator(mode="after")
@@ -332,6 +334,8 @@ class OutputSection(_Strict):
 
     fields: bool = True
     plots: bool = True
+    #: simulated seconds between checkpoints (``checkpoint.npz``); omitted: none
+    checkpoint_interval: PositiveFloat | None = None
 
 
 class DebrisModelSection(_Strict):
