@@ -21,7 +21,7 @@ from flotsim.case.load import Case, load_case
 from flotsim.errors import BlowUpError
 from flotsim.io.outdir import prepare_output_dir
 from flotsim.io.tables import write_summary
-from flotsim.outputs import FieldOutput, GaugeOutput, StructureForceOutput
+from flotsim.outputs import FieldOutput, GaugeOutput, MaximaOutput, StructureForceOutput
 from flotsim.simulation import Simulation
 
 
@@ -130,7 +130,7 @@ def run(case: Case | str | Path, out: str | Path | None = None, *, overwrite: bo
     outputs = _outputs(case, model, out)
     sim = Simulation(model, spec.time.end, _default_cfl(case), outputs,
                      cells=flow.grid.cells, min_time_step=spec.time.min_time_step,
-                     progress=progress)
+                     progress=progress, observers=_observers(case, model, out))
     initial_volume = flow.volume
     summary: dict = {}
     try:
@@ -169,6 +169,15 @@ def _outputs(case: Case, model: Any, out: Path) -> list:
     if hasattr(model, "outputs"):
         outputs.extend(model.outputs(out, spec.time.gauge_interval))
     return outputs
+
+
+def _observers(case: Case, model: Any, out: Path) -> list:
+    """Per-step observers of a run: the maxima tracker (``maxima.nc``)."""
+    spec = case.spec
+    if not spec.output.maxima:
+        return []
+    return [MaximaOutput(out / "maxima.nc", model, spec.output.arrival_depth, spec.name,
+                         [s.model_dump() for s in spec.structures])]
 
 
 def _summary(case: Case, sim: Simulation, flow: Any, initial_volume: float,

@@ -103,3 +103,54 @@ class FieldOutput:
 
     def close(self) -> None:
         self._writer.close()
+
+
+class MaximaOutput:
+    """``maxima.nc``: per-cell maxima and arrival times, tracked at every step.
+
+    A per-step observer of :class:`~flotsim.simulation.Simulation` (``after_step(model)``
+    after each step, ``close()`` at the end, also after a blow-up), around a
+    :class:`~flotsim.swe.maxima.MaximaTracker`.  The file is written on close.
+    """
+
+    def __init__(self, path: Path, model: Any, arrival_depth: float, title: str,
+                 structures: list[dict] | None = None):
+        from flotsim.swe.maxima import MaximaTracker
+
+        self.path = Path(path)
+        flow = flow_of(model)
+        self.tracker = MaximaTracker(flow, arrival_depth)
+        self._attrs = {"title": f"{title}: maxima", "cell_size": flow.grid.dx,
+                       "arrival_depth": float(arrival_depth)}
+        if structures:
+            self._attrs["structures_json"] = json.dumps(structures)
+        if flow.grid.one_dimensional:
+            self._attrs["flume_width"] = flow.grid.dy
+        self._closed = False
+
+    def after_step(self, model: Any) -> None:
+        """Raise the maxima with the state after a step."""
+        self.tracker.update()
+
+    def checkpoint_state(self) -> dict:
+        """The tracker's state (arrays and scalars), see :meth:`restore_state`."""
+        return self.tracker.checkpoint_state()
+
+    def restore_state(self, state: dict) -> None:
+        """Continue from a :meth:`checkpoint_state`."""
+        self.tracker.restore_state(state)
+
+    def close(self) -> None:
+        """Write ``maxima.nc`` (once)."""
+        if self._closed:
+            return
+        from flotsim.io.maxima import write_maxima
+
+        flow = self.tracker.flow
+        one_d = flow.grid.one_dimensional
+        fields = self.tracker.fields()
+        if one_d:
+            fields = {k: v[0] for k, v in fields.items()}
+        write_maxima(self.path, flow.grid.x, None if one_d else flow.grid.y,
+                     flow.bed[0] if one_d else flow.bed, fields, self._attrs)
+        self._closed = True

@@ -12,6 +12,8 @@ function                       reads                  writes (in ``run_dir``)
                                (+ ``gauges.csv``)
 :func:`plot_structure_forces`  ``structure_forces.    ``structure_forces.png``
                                csv``
+:func:`plot_maxima`            ``maxima.nc``          ``max_depth.png``, ``arrival_time.png``
+                                                      (2D runs)
 :func:`animate`                ``fields.nc``          ``depth.mp4`` (ffmpeg) or ``depth.gif``
 =============================  =====================  ====================================
 
@@ -44,6 +46,7 @@ __all__ = [
     "animate",
     "plot_debris",
     "plot_gauges",
+    "plot_maxima",
     "plot_run",
     "plot_snapshots",
     "plot_structure_forces",
@@ -522,12 +525,70 @@ def plot_run(run_dir: str | Path) -> list[Path]:
         ("structure_forces.csv", plot_structure_forces),
     )
     written = [make(run_dir) for name, make in makers if (run_dir / name).is_file()]
+    if (run_dir / "maxima.nc").is_file():
+        written.extend(plot_maxima(run_dir))
     if not written:
         raise UserError(
             f"{run_dir} holds no flotsim outputs to plot "
             "(gauges.csv, fields.nc, debris.csv, structure_forces.csv)"
         )
     return written
+
+
+def plot_maxima(run_dir: str | Path) -> list[Path]:
+    """Maps of the maximum depth and of the arrival time, with the structures (2D runs).
+
+    Reads ``maxima.nc``; writes ``max_depth.png`` and ``arrival_time.png`` (nothing for a 1D
+    run, whose maxima are profiles along the flume).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The PNGs written.
+    """
+    run_dir = _run_dir(run_dir)
+    path = run_dir / "maxima.nc"
+    try:
+        ds = xr.open_dataset(path)
+    except (OSError, ValueError) as exc:
+        raise UserError(f"cannot read {path}: {exc}") from None
+    with ds:
+        missing = [v for v in ("max_depth", "arrival_time") if v not in ds.variables]
+        if missing:
+            raise UserError(f"{path}: missing variable(s) {', '.join(missing)}")
+        if "y" not in ds["max_depth"].dims:
+            return []
+        structures = _structures(ds, run_dir)
+        depth = ds["max_depth"].values
+        arrival = ds["arrival_time"].values
+        threshold = float(ds.attrs.get("arrival_depth", 0.01))
+        written = []
+        for name, values, label, cmap, title in (
+            ("max_depth.png", _wet(depth), "maximum depth (m)", _depth_cmap(),
+             "Maximum water depth"),
+            ("arrival_time.png", np.ma.masked_invalid(arrival), "arrival time (s)",
+             matplotlib.colormaps["viridis_r"].with_extremes(bad=_DRY_COLOUR),
+             f"Arrival time (depth > {threshold:g} m)"),
+        ):
+            written.append(_save(_map_figure(ds, values, label, cmap, title, structures),
+                                 run_dir / name))
+        return written
+
+
+def _map_figure(ds: xr.Dataset, values: np.ndarray, label: str, cmap, title: str,
+                structures: list[dict]) -> Figure:
+    """One plan-view map of a per-cell variable with the structures."""
+    width, height = _panel_size(ds)
+    fig = _new_figure(9.0, float(np.clip(8.0 * height / width, 1.5, 8.0)) + 1.0)
+    ax = fig.subplots()
+    mesh = ax.pcolormesh(ds["x"].values, ds["y"].values, values, shading="nearest", cmap=cmap)
+    _draw_structures(ax, structures)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title)
+    fig.colorbar(mesh, ax=ax, label=label, shrink=0.9)
+    return fig
 
 
 # ---------------------------------------------------------------------------- animation

@@ -37,6 +37,14 @@ class Output(Protocol):
     def close(self) -> None: ...
 
 
+class Observer(Protocol):
+    """A per-step observer: ``after_step(model)`` after every step, ``close()`` at the end."""
+
+    def after_step(self, model: Any) -> None: ...
+
+    def close(self) -> None: ...
+
+
 @dataclass
 class Schedule:
     """Multiples ``k * interval`` of an output interval, without accumulated round-off."""
@@ -92,14 +100,19 @@ class Simulation:
         A step below this (s) away from an output time is a collapse: stop with an error.
     progress : bool
         Show a progress bar on stderr (only for runs longer than ~2 s on a terminal).
+    observers : list of Observer, optional
+        Called after every step (``after_step(model)``, once the clock is set), before the
+        scheduled outputs; closed at the end like the outputs.
     """
 
     def __init__(self, model: Model, end: float, cfl: float, outputs: list, cells: int,
-                 min_time_step: float = 1e-9, progress: bool = True):
+                 min_time_step: float = 1e-9, progress: bool = True,
+                 observers: list | None = None):
         self.model = model
         self.end = float(end)
         self.cfl = float(cfl)
         self.outputs = list(outputs)
+        self.observers = list(observers or [])
         self.schedules = [Schedule(o.interval, self.end) for o in self.outputs]
         self.min_time_step = min_time_step
         self.progress = progress
@@ -143,6 +156,8 @@ class Simulation:
                 self.stats.steps += 1
                 self.stats.min_time_step = min(self.stats.min_time_step, dt)
                 self.stats.max_time_step = max(self.stats.max_time_step, dt)
+                for obs in self.observers:
+                    obs.after_step(model)
                 self._write_due(model.time)
                 if bar is not None:
                     bar.update(model.time - bar.n)
@@ -155,7 +170,7 @@ class Simulation:
             self.stats.simulated_time = model.time
             if bar is not None:
                 bar.close()
-            for out in self.outputs:
+            for out in [*self.outputs, *self.observers]:
                 out.close()
         return self.stats
 

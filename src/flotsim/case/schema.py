@@ -235,6 +235,10 @@ class OutputSection(_Strict):
 
     fields: bool = True
     plots: bool = True
+    #: write maxima.nc (per-cell maxima and arrival times, tracked at every step)
+    maxima: bool = True
+    #: depth (m) whose first exceedance is a cell's arrival time in maxima.nc
+    arrival_depth: PositiveFloat = 0.01
 
 
 class DebrisModelSection(_Strict):

@@ -25,6 +25,8 @@ __all__ = ["FLOTSIM_OUTPUTS", "prepare_output_dir"]
 #: names and glob patterns of the files a flotsim run writes into its output directory.
 FLOTSIM_OUTPUTS: tuple[str, ...] = (
     "fields.nc",
+    "maxima.nc",
+    ".maxima.nc.tmp",
     "gauges.csv",
     "structure_forces.csv",
     "debris.csv",

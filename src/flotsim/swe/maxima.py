@@ -1,0 +1,161 @@
+"""Per-cell maxima and arrival times of the flow, tracked at every step.
+
+:class:`MaximaTracker` keeps, for every cell of a :class:`~flotsim.swe.model.ShallowWaterModel`:
+
+- the maximum depth ``h`` (m) and the first time it was reached (s);
+- the maximum speed ``|u|`` (m/s) and momentum flux ``h |u|^2`` (m^3/s^2);
+- the arrival time: the first time the depth exceeded ``arrival_depth`` (m).
+
+The maximum level follows from the maximum depth, since the bed of a cell does not change:
+``max_level = bed + max_depth`` (the level of a dry cell is its bed, as in ``fields.nc``).
+Velocities are those of ``fields.nc``: ``u = q / h`` where ``h > dry_depth``, 0 elsewhere.
+
+The arrival time is reached when the maximum depth first exceeds ``arrival_depth``, so it is
+set inside the (rare) update of the maximum depth and costs no extra memory traffic.  It is
+the end time of the first step after which the depth exceeds the threshold (no interpolation
+inside the step: within one time step of the true crossing).
+
+The update (:func:`update_maxima`) reads the padded state arrays of the model in place and
+visits only the columns that can hold water after the step: those within one cell of the
+water at the start of the step (the extent the step itself computed, ``row_lo`` / ``row_hi``);
+every other cell is dry and cannot raise a maximum.  Large grids run it in parallel over rows.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numba import njit, prange
+
+from flotsim.swe.step import SERIAL_CELLS, _active_columns, _serial_twin
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def update_maxima(eta, qx, qy, z, row_lo, row_hi, t, h_dry, arrival_depth, max_h, max_speed,
+                  max_flux, t_max, arrival):
+    """Raise the maxima with the current state (in place).
+
+    Parameters
+    ----------
+    eta, qx, qy, z : (ny+2, nx+2) float64
+        Padded level (m, over the model datum), unit discharges (m^2/s) and bed (m, over the
+        datum) of the model.
+    row_lo, row_hi : (ny+2,) int64
+        First and last column of each padded row that held water at the start of the step
+        (the step's own work space); only columns within one cell of them are visited.
+    t : float
+        Time of the state (s).
+    h_dry, arrival_depth : float
+        Dry depth (m) and arrival threshold (m).
+    max_h, max_speed, max_flux, t_max, arrival : (ny, nx) float64
+        Maximum depth (m), speed (m/s), momentum flux (m^3/s^2), time of the maximum depth
+        (s) and arrival time (s, NaN until the depth first exceeds ``arrival_depth``);
+        updated in place.
+    """
+    ny2, nx2 = eta.shape
+    nx = nx2 - 2
+    for j in prange(1, ny2 - 1):
+        i0, i1 = _active_columns(j, row_lo, row_hi, nx)
+        for i in range(i0, i1 + 1):
+            h = eta[j, i] - z[j, i]
+            if h > max_h[j - 1, i - 1]:
+                if h > arrival_depth and not max_h[j - 1, i - 1] > arrival_depth:
+                    arrival[j - 1, i - 1] = t
+                max_h[j - 1, i - 1] = h
+                t_max[j - 1, i - 1] = t
+            if h > h_dry:
+                u = qx[j, i] / h
+                v = qy[j, i] / h
+                u2 = u * u + v * v
+                s = math.sqrt(u2)
+                if s > max_speed[j - 1, i - 1]:
+                    max_speed[j - 1, i - 1] = s
+                f = h * u2
+                if f > max_flux[j - 1, i - 1]:
+                    max_flux[j - 1, i - 1] = f
+
+
+update_maxima_serial = _serial_twin(update_maxima, "update_maxima_serial")
+
+#: names of the per-cell arrays, in the order of :func:`update_maxima`
+TRACKED = ("max_depth", "max_speed", "max_momentum_flux", "time_of_max_depth", "arrival_time")
+
+
+class MaximaTracker:
+    """Per-cell maxima of a shallow-water model, updated by :meth:`update` after each step.
+
+    Parameters
+    ----------
+    flow : ShallowWaterModel
+        The model whose state is tracked; its current state is the first one recorded.
+    arrival_depth : float
+        Depth (m) whose first exceedance is the arrival time (default 0.01 m).
+
+    Attributes
+    ----------
+    arrays : dict of (ny, nx) float64
+        ``max_depth`` (m), ``max_speed`` (m/s), ``max_momentum_flux`` (m^3/s^2),
+        ``time_of_max_depth`` (s), ``arrival_time`` (s, NaN where not arrived yet).
+    """
+
+    def __init__(self, flow: Any, arrival_depth: float = 0.01):
+        if not arrival_depth > 0.0:
+            raise ValueError(f"arrival_depth must be > 0 m, got {arrival_depth}")
+        self.flow = flow
+        self.arrival_depth = float(arrival_depth)
+        ny, nx = flow.grid.ny, flow.grid.nx
+        self.arrays = {name: np.zeros((ny, nx)) for name in TRACKED}
+        self.arrays["max_depth"][:] = -1.0  # below any depth: the first state is recorded
+        self.arrays["time_of_max_depth"][:] = np.nan
+        self.arrays["arrival_time"][:] = np.nan
+        self._kernel = update_maxima_serial if flow.grid.cells < SERIAL_CELLS else update_maxima
+        self._all = np.zeros(ny + 2, dtype=np.int64), np.full(ny + 2, nx + 1, dtype=np.int64)
+        self._update(*self._all)
+
+    def update(self) -> None:
+        """Record the model's current state (call after each step)."""
+        ws = self.flow._ws  # the water extent the step computed at its start
+        self._update(ws.row_lo, ws.row_hi)
+
+    def _update(self, row_lo: np.ndarray, row_hi: np.ndarray) -> None:
+        f = self.flow
+        a = self.arrays
+        self._kernel(f._eta, f._qx, f._qy, f._z, row_lo, row_hi, float(f.time),
+                     f.parameters.dry_depth, self.arrival_depth, a["max_depth"],
+                     a["max_speed"], a["max_momentum_flux"], a["time_of_max_depth"],
+                     a["arrival_time"])
+
+    def fields(self) -> dict[str, np.ndarray]:
+        """The maxima as written to ``maxima.nc``, each (ny, nx) float64.
+
+        ``max_depth`` (m), ``max_level`` (m, absolute: bed + max_depth), ``max_speed`` (m/s),
+        ``max_momentum_flux`` (m^3/s^2), ``time_of_max_depth`` (s; NaN where the cell never
+        held more than the dry depth), ``arrival_time`` (s; NaN where the depth never exceeded
+        ``arrival_depth``).
+        """
+        a = {k: v.copy() for k, v in self.arrays.items()}
+        depth = np.maximum(a["max_depth"], 0.0)
+        t_max = a["time_of_max_depth"]
+        t_max[~(depth > self.flow.parameters.dry_depth)] = np.nan
+        return {"max_depth": depth, "max_level": self.flow.bed + depth,
+                "max_speed": a["max_speed"], "max_momentum_flux": a["max_momentum_flux"],
+                "time_of_max_depth": t_max, "arrival_time": a["arrival_time"]}
+
+    # ------------------------------------------------------------------ checkpointing
+    def checkpoint_state(self) -> dict[str, Any]:
+        """Everything needed to continue tracking: copies of the arrays and the threshold."""
+        state: dict[str, Any] = {k: v.copy() for k, v in self.arrays.items()}
+        state["arrival_depth"] = self.arrival_depth
+        return state
+
+    def restore_state(self, state: dict[str, Any]) -> None:
+        """Continue from a :meth:`checkpoint_state` of a tracker on the same grid."""
+        for name in TRACKED:
+            arr = np.asarray(state[name], dtype=np.float64)
+            if arr.shape != self.arrays[name].shape:
+                raise ValueError(f"checkpoint {name} has shape {arr.shape}, "
+                                 f"expected {self.arrays[name].shape}")
+            self.arrays[name][...] = arr
+        self.arrival_depth = float(state["arrival_depth"])
