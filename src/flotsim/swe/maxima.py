@@ -23,17 +23,46 @@ every other cell is dry and cannot raise a maximum.  Large grids run it in paral
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 from numba import njit, prange
 
+from flotsim.swe.kernels import FAST, HOT
 from flotsim.swe.step import SERIAL_CELLS, _active_columns, _serial_twin
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
-def update_maxima(eta, qx, qy, z, row_lo, row_hi, t, h_dry, arrival_depth, max_h, max_speed,
+@njit(**HOT)
+def _maxima_row(e, zr, a, b, mh, ms2, mf, tm, ar, t, h_dry, arrival_depth):
+    """:func:`update_maxima` on one row (1D views of equal length).
+
+    A branch-free (SIMD) pass raises the maximum squared speed and the momentum flux (one
+    division a cell, no square root) and counts the cells whose depth rose above its maximum;
+    only when there are some does a second branch-free pass raise the maximum depth and set
+    the time of the maximum and the arrival time.
+    """
+    n_up = 0
+    for i in range(e.shape[0]):
+        h = e[i] - zr[i]
+        n_up += h > mh[i]
+        rh = 1.0 / max(h, h_dry)
+        q2 = a[i] * a[i] + b[i] * b[i]
+        f = q2 * rh if h > h_dry else 0.0
+        ms2[i] = max(ms2[i], f * rh)
+        mf[i] = max(mf[i], f)
+    if n_up > 0:
+        for i in range(e.shape[0]):
+            h = e[i] - zr[i]
+            old = mh[i]
+            up = h > old
+            mh[i] = max(old, h)
+            tm[i] = t if up else tm[i]
+            arrived = up & (h > arrival_depth) & (old <= arrival_depth)
+            ar[i] = t if arrived else ar[i]
+
+
+@njit(cache=True, parallel=True, fastmath=FAST, error_model="numpy")
+def update_maxima(eta, qx, qy, z, row_lo, row_hi, t, h_dry, arrival_depth, max_h, max_speed2,
                   max_flux, t_max, arrival):
     """Raise the maxima with the current state (in place).
 
@@ -49,38 +78,28 @@ def update_maxima(eta, qx, qy, z, row_lo, row_hi, t, h_dry, arrival_depth, max_h
         Time of the state (s).
     h_dry, arrival_depth : float
         Dry depth (m) and arrival threshold (m).
-    max_h, max_speed, max_flux, t_max, arrival : (ny, nx) float64
-        Maximum depth (m), speed (m/s), momentum flux (m^3/s^2), time of the maximum depth
-        (s) and arrival time (s, NaN until the depth first exceeds ``arrival_depth``);
-        updated in place.
+    max_h, max_speed2, max_flux, t_max, arrival : (ny, nx) float64
+        Maximum depth (m), squared speed (m^2/s^2), momentum flux (m^3/s^2), time of the
+        maximum depth (s) and arrival time (s, NaN until the depth first exceeds
+        ``arrival_depth``); updated in place.
     """
     ny2, nx2 = eta.shape
     nx = nx2 - 2
     for j in prange(1, ny2 - 1):
         i0, i1 = _active_columns(j, row_lo, row_hi, nx)
-        for i in range(i0, i1 + 1):
-            h = eta[j, i] - z[j, i]
-            if h > max_h[j - 1, i - 1]:
-                if h > arrival_depth and not max_h[j - 1, i - 1] > arrival_depth:
-                    arrival[j - 1, i - 1] = t
-                max_h[j - 1, i - 1] = h
-                t_max[j - 1, i - 1] = t
-            if h > h_dry:
-                u = qx[j, i] / h
-                v = qy[j, i] / h
-                u2 = u * u + v * v
-                s = math.sqrt(u2)
-                if s > max_speed[j - 1, i - 1]:
-                    max_speed[j - 1, i - 1] = s
-                f = h * u2
-                if f > max_flux[j - 1, i - 1]:
-                    max_flux[j - 1, i - 1] = f
+        if i1 >= i0:
+            k = j - 1
+            _maxima_row(eta[j, i0:i1 + 1], z[j, i0:i1 + 1], qx[j, i0:i1 + 1],
+                        qy[j, i0:i1 + 1], max_h[k, i0 - 1:i1], max_speed2[k, i0 - 1:i1],
+                        max_flux[k, i0 - 1:i1], t_max[k, i0 - 1:i1], arrival[k, i0 - 1:i1],
+                        t, h_dry, arrival_depth)
 
 
 update_maxima_serial = _serial_twin(update_maxima, "update_maxima_serial")
 
 #: names of the per-cell arrays, in the order of :func:`update_maxima`
-TRACKED = ("max_depth", "max_speed", "max_momentum_flux", "time_of_max_depth", "arrival_time")
+TRACKED = ("max_depth", "max_speed_squared", "max_momentum_flux", "time_of_max_depth",
+           "arrival_time")
 
 
 class MaximaTracker:
@@ -96,7 +115,8 @@ class MaximaTracker:
     Attributes
     ----------
     arrays : dict of (ny, nx) float64
-        ``max_depth`` (m), ``max_speed`` (m/s), ``max_momentum_flux`` (m^3/s^2),
+        ``max_depth`` (m), ``max_speed_squared`` (m^2/s^2: the square root is taken once,
+        in :meth:`fields`), ``max_momentum_flux`` (m^3/s^2),
         ``time_of_max_depth`` (s), ``arrival_time`` (s, NaN where not arrived yet).
     """
 
@@ -124,7 +144,7 @@ class MaximaTracker:
         a = self.arrays
         self._kernel(f._eta, f._qx, f._qy, f._z, row_lo, row_hi, float(f.time),
                      f.parameters.dry_depth, self.arrival_depth, a["max_depth"],
-                     a["max_speed"], a["max_momentum_flux"], a["time_of_max_depth"],
+                     a["max_speed_squared"], a["max_momentum_flux"], a["time_of_max_depth"],
                      a["arrival_time"])
 
     def fields(self) -> dict[str, np.ndarray]:
@@ -140,7 +160,8 @@ class MaximaTracker:
         t_max = a["time_of_max_depth"]
         t_max[~(depth > self.flow.parameters.dry_depth)] = np.nan
         return {"max_depth": depth, "max_level": self.flow.bed + depth,
-                "max_speed": a["max_speed"], "max_momentum_flux": a["max_momentum_flux"],
+                "max_speed": np.sqrt(a["max_speed_squared"]),
+                "max_momentum_flux": a["max_momentum_flux"],
                 "time_of_max_depth": t_max, "arrival_time": a["arrival_time"]}
 
     # ------------------------------------------------------------------ checkpointing
