@@ -1,4 +1,5 @@
-"""The verbs of the ``flotsim`` command line: run, cases, validate, bench, plot, animate."""
+"""The verbs of the ``flotsim`` command line: run, cases, validate, bench, plot, animate,
+ensemble."""
 
 from __future__ import annotations
 
@@ -157,4 +158,36 @@ def cmd_animate(args: argparse.Namespace) -> int:
     if not (args.run_dir / "fields.nc").exists():
         raise UserError(f"{args.run_dir}/fields.nc not found: animate needs the fields")
     print(animate(args.run_dir, out=args.out, fps=args.fps))
+    return 0
+
+
+@registrar
+def _add_ensemble(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("ensemble", help="run an ensemble of a case on Dask and aggregate it",
+                       description="Run the members of an ensemble case ([ensemble] and "
+                       "[[ensemble.vary]]) on a Dask cluster (a LocalCluster of one "
+                       "single-threaded worker per core by default), each into "
+                       "DIR/members/NNNN/, and write DIR/ensemble.nc, "
+                       "DIR/ensemble_summary.json and plots.")
+    p.add_argument("case", type=Path, help="ensemble case file (.toml)")
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--scheduler", help="address of a running Dask scheduler "
+                   "(e.g. tcp://host:8786); default: a local cluster")
+    p.add_argument("--workers", type=int, help="worker processes of the local cluster "
+                   "(default: one per core)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue an interrupted ensemble in --out: complete members are kept")
+    p.add_argument("--keep", choices=["fields", "minimal"], default="minimal",
+                   help="what members keep: minimal (default; no fields.nc) or fields")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_ensemble)
+
+
+def cmd_ensemble(args: argparse.Namespace) -> int:
+    """``flotsim ensemble``."""
+    from flotsim.ensemble import run_ensemble
+
+    run_ensemble(args.case, args.out, scheduler=args.scheduler, workers=args.workers,
+                 resume=args.resume, keep=args.keep, progress=not args.quiet,
+                 echo=(lambda *a: None) if args.quiet else print)
     return 0
