@@ -11,6 +11,7 @@ member's ``case.toml`` runs from its own folder with ``flotsim run``.
 from __future__ import annotations
 
 import copy
+import re
 from pathlib import Path
 from typing import Any
 
@@ -124,7 +125,8 @@ def member_case(ens: EnsembleCase, k: int, keep: str = "minimal") -> tuple[Case,
         shown = values.get(key) if key else None
         what = (f"ensemble.vary[{index}] ({key!r} = {shown!r} in member {k})" if key
                 else f"member {k}")
-        raise CaseError(f"{exc} [{what}]",
+        msg = re.sub(r" \(line \d+\)", "", str(exc))  # lines of the member's text, not the file
+        raise CaseError(f"{msg} [{what}]",
                         key=f"ensemble.vary[{index}]" if key else exc.key) from None
     return case, values
 

@@ -23,7 +23,7 @@ from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from flotsim.case.load import Case, _case_error, from_dict
+from flotsim.case.load import Case, _clean_loc, format_key, from_dict, locate
 from flotsim.errors import CaseError
 
 #: the distributions of a ``[[ensemble.vary]]`` entry
@@ -141,12 +141,24 @@ def load_ensemble(path: str | Path) -> EnsembleCase:
     try:
         section = EnsembleSection.model_validate(table)
     except ValidationError as exc:
-        err = _case_error(exc, source, text)
-        key = f"ensemble.{err.key}"
-        raise CaseError(str(err).replace(f": {err.key}:", f": {key}:", 1), key=key) from None
+        raise _ensemble_error(exc, source, text) from None
     base = from_dict(data, base_dir=path.resolve().parent, source=source,
                      text=_base_text(data))
     return EnsembleCase(ensemble=section, base=base, data=data, text=text)
+
+
+def _ensemble_error(exc: ValidationError, source: str, text: str) -> CaseError:
+    """One message naming the ``ensemble.*`` key (and its line) of the first error."""
+    err = exc.errors()[0]
+    loc = ("ensemble", *_clean_loc(err["loc"]))
+    if not err["loc"] and "vary key" in err["msg"]:
+        loc = ("ensemble", "vary")
+    key = format_key(loc)
+    msg = {"extra_forbidden": "unknown key", "missing": "required key is missing"}.get(
+        err["type"], err["msg"].removeprefix("Value error, "))
+    line = locate(text, loc)
+    where = f" (line {line})" if line else ""
+    return CaseError(f"{source}: {key}: {msg}{where}", key=key)
 
 
 def _base_text(data: dict) -> str:
