@@ -144,7 +144,7 @@ def _prepare_out(out: Path, ens: EnsembleCase, resume: bool) -> Path:
 
 
 @contextmanager
-def _client(scheduler: str | None, workers: int | None, echo):
+def _client(scheduler: str | None, workers: int | None, echo, threads: int = 1):
     """A Dask client: to ``scheduler`` (an address), or to a new ``LocalCluster`` of
     ``workers`` single-threaded worker processes (default: one per core)."""
     import logging
@@ -163,14 +163,14 @@ def _client(scheduler: str | None, workers: int | None, echo):
             client.close()
         return
     n = workers or os.cpu_count() or 1
-    env = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+    env = {"NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
            "OPENBLAS_NUM_THREADS": "1"}
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                            dashboard_address=":0", silence_logs=logging.ERROR, env=env)
     try:
         client = Client(cluster)
         try:
-            echo(f"local cluster: {n} worker process(es) x 1 thread, dashboard "
+            echo(f"local cluster: {n} worker process(es) x {threads} Numba thread(s), dashboard "
                  f"{client.dashboard_link}")
             yield client
         finally:
@@ -191,7 +191,7 @@ def _progress(total: int, done: int, enabled: bool):
 def run_ensemble(case: EnsembleCase | str | Path, out: str | Path, *,
                  scheduler: str | None = None, workers: int | None = None,
                  resume: bool = False, keep: str = "minimal", progress: bool = True,
-                 echo=print) -> EnsembleResult:
+                 echo=print, threads: int = 1) -> EnsembleResult:
     """Run every member of an ensemble case and write the aggregates.
 
     Parameters
@@ -213,6 +213,9 @@ def run_ensemble(case: EnsembleCase | str | Path, out: str | Path, *,
         Show a progress bar (members done, failed, running) on a terminal.
     echo : callable
         Where the dashboard address and the final line go (``print``).
+    threads : int
+        Numba threads per member (default 1: one single-threaded member per worker process;
+        more only pays for grids above ~40,000 cells, which run the parallel kernels).
 
     Raises
     ------
@@ -240,12 +243,17 @@ def run_ensemble(case: EnsembleCase | str | Path, out: str | Path, *,
             records[k] = rec
     pending = [k for k in range(n) if k not in records]
     start = time.perf_counter()
+    ready = start
     if pending:
-        with _client(scheduler, workers, echo) as client:
-            _run_pending(client, ens, out, keep, pending, records, progress)
+        with _client(scheduler, workers, echo, threads) as client:
+            ready = time.perf_counter()
+            _run_pending(client, ens, out, keep, pending, records, progress, threads)
     run_seconds = time.perf_counter() - start
+    t0 = time.perf_counter()
     summary = aggregate(out, ens, records)
     summary["run_seconds"] = run_seconds
+    summary["cluster_start_seconds"] = ready - start
+    summary["aggregate_seconds"] = time.perf_counter() - t0
     summary["members_resumed"] = n - len(pending)
     (out / "ensemble_summary.json").write_text(json.dumps(summary, indent=2, default=float),
                                                encoding="utf-8")
@@ -255,7 +263,7 @@ def run_ensemble(case: EnsembleCase | str | Path, out: str | Path, *,
 
 
 def _run_pending(client: Any, ens: EnsembleCase, out: Path, keep: str, pending: list[int],
-                 records: dict[int, dict], progress: bool) -> None:
+                 records: dict[int, dict], progress: bool, threads: int = 1) -> None:
     """Submit the pending members and collect their records as they finish."""
     from distributed import as_completed
 
@@ -263,7 +271,8 @@ def _run_pending(client: Any, ens: EnsembleCase, out: Path, keep: str, pending: 
     for k in pending:
         case, values = member_case(ens, k, keep)
         fut = client.submit(run_member, str(out.resolve()), k, case.text,
-                            str(ens.base.base_dir), values, 1, key=f"flotsim-member-{k:04d}",
+                            str(ens.base.base_dir), values, threads,
+                            key=f"flotsim-member-{k:04d}",
                             pure=False, retries=1)
         futures[fut] = k
     n = ens.ensemble.members
