@@ -1,13 +1,13 @@
 """Ensemble throughput: 16 small members on 1 and on 2 single-threaded Dask workers.
 
-Each member is the test flume of ``tests/ensemble/flume_log.toml`` (1,600 cells, one log,
-a pier) run for ``--end`` seconds.  Prints the wall time of each ensemble, the speed-up of 2
-workers over 1, and the per-member overhead: the ensemble's wall time beyond the members'
-own run time (cluster start, scheduling, writing, aggregating), per member and as a share of
-a member.  Worker start-up (importing flotsim and loading the Numba cache) is included and
-reported separately.
+Each member is the test flume of ``tests/ensemble/flume_log.toml`` (one log, a pier) at
+``--cell-size`` (default 2.5 cm: 6,400 cells) run for ``--end`` simulated seconds.  Prints
+the wall time of each ensemble (1 worker, 2 workers, and 1 worker with 2 Numba threads), the
+speed-up of 2 workers over 1, and the per-member overhead: the ensemble's wall time beyond
+the members' own run time, the cluster start and the aggregation (scheduling, writing,
+worker start-up), and the aggregation per member, as a share of a 10 s member.
 
-    python benchmarks/bench_ensemble.py [--members 16] [--end 2.5] [--threads-variant]
+    python benchmarks/bench_ensemble.py [--members 16] [--end 2.5] [--cell-size 0.025]
 """
 
 from __future__ import annotations
@@ -61,8 +61,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--members", type=int, default=16)
     ap.add_argument("--end", type=float, default=2.5, help="simulated seconds per member")
-    ap.add_argument("--cell-size", type=float, default=0.05,
-                    help="m (0.05: 1,600 cells; 0.01: 40,000 cells, the parallel kernels)")
+    ap.add_argument("--cell-size", type=float, default=0.025,
+                    help="m (0.025: 6,400 cells, members of ~2 s; 0.01: 40,000 cells, which "
+                    "run the parallel kernels)")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory(prefix="flotsim-bench-ens-") as tmp:
         tmp = Path(tmp)
