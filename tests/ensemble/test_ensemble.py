@@ -313,6 +313,7 @@ lognormal = [-4.0, 0.3]
     ('key = "debris.L1.x"\nuniform = [1.2, 9.0]', ["ensemble.vary[0]", "debris.L1.x"]),
     ('key = "physics.manning"\nvalues = [0.01]', ["ensemble.vary", "one per member"]),
     ('key = "physics.manning"\ngaussian = [0.01, 0.1]', ["ensemble.vary[0].gaussian"]),
+    ('key = "grid.cell_size"\nchoice = [0.05, 0.1]', ["ensemble.vary[0].key", "grid"]),
 ])
 def test_bad_vary_exits_2_naming_the_key(tmp_path, capsys, vary, words):
     text = CASE.read_text().split("[ensemble]")[0] + (

@@ -21,7 +21,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from flotsim.case.load import Case, _clean_loc, format_key, from_dict, locate
 from flotsim.errors import CaseError
@@ -42,6 +49,17 @@ class VarySpec(BaseModel):
     lognormal: tuple[float, Annotated[float, Field(ge=0.0)]] | None = None
     choice: list[Any] | None = None
     values: list[Any] | None = None
+
+    @field_validator("key")
+    @classmethod
+    def _key(cls, v: str) -> str:
+        if v == "grid" or v.startswith("grid."):
+            raise ValueError(f"{v!r}: the grid cannot vary (the per-cell aggregates need one "
+                             "grid for every member)")
+        if v.endswith(".name") or v == "name":
+            raise ValueError(f"{v!r}: names cannot vary (bodies and structures are matched "
+                             "across members by name)")
+        return v
 
     @model_validator(mode="after")
     def _one(self):
@@ -156,7 +174,9 @@ def _ensemble_error(exc: ValidationError, source: str, text: str) -> CaseError:
     key = format_key(loc)
     msg = {"extra_forbidden": "unknown key", "missing": "required key is missing"}.get(
         err["type"], err["msg"].removeprefix("Value error, "))
-    line = locate(text, loc)
+    # [[ensemble.vary]] tables are numbered under their dotted name by the locator
+    line = locate(text, ("ensemble.vary", *loc[2:]) if loc[1:2] == ("vary",) and len(loc) > 2
+                  else loc)
     where = f" (line {line})" if line else ""
     return CaseError(f"{source}: {key}: {msg}{where}", key=key)
 
