@@ -122,9 +122,8 @@ def run_member(out: str, k: int, case_text: str, base_dir: str, values: dict,
     return record
 
 
-def _prepare_out(out: Path, ens: EnsembleCase, resume: bool) -> Path:
-    """Create the output folder; refuse a non-empty one unless resuming the same case."""
-    out = Path(out)
+def _check_out(out: Path, ens: EnsembleCase, resume: bool) -> None:
+    """Refuse a file, or a non-empty folder unless resuming the same case (writes nothing)."""
     if out.exists() and not out.is_dir():
         raise UserError(f"output directory {out} is a file, not a directory")
     saved = out / "case.toml"
@@ -135,12 +134,15 @@ def _prepare_out(out: Path, ens: EnsembleCase, resume: bool) -> Path:
         if not saved.is_file() or saved.read_text(encoding="utf-8") != ens.text:
             raise UserError(f"--resume: {out} does not hold this ensemble ({saved} is "
                             "missing or differs from the case file)")
+
+
+def _make_out(out: Path, ens: EnsembleCase) -> None:
+    """Create the output folder and save the case file in it."""
     try:
         (out / "members").mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise UserError(f"cannot create output directory {out}: {exc.strerror}") from None
-    saved.write_text(ens.text, encoding="utf-8")
-    return out
+    (out / "case.toml").write_text(ens.text, encoding="utf-8")
 
 
 @contextmanager
@@ -234,7 +236,8 @@ def run_ensemble(case: EnsembleCase | str | Path, out: str | Path, *,
     if workers is not None and workers < 1:
         raise UserError(f"--workers must be >= 1, got {workers}")
     check_members(ens, keep)  # every vary key and value, before any member runs
-    out = _prepare_out(Path(out), ens, resume)
+    out = Path(out)
+    _check_out(out, ens, resume)
     n = ens.ensemble.members
     records: dict[int, dict] = {}
     for k in range(n):
@@ -245,9 +248,12 @@ def run_ensemble(case: EnsembleCase | str | Path, out: str | Path, *,
     start = time.perf_counter()
     ready = start
     if pending:
-        with _client(scheduler, workers, echo, threads) as client:
+        with _client(scheduler, workers, echo, threads) as client:  # before writing anything
             ready = time.perf_counter()
+            _make_out(out, ens)
             _run_pending(client, ens, out, keep, pending, records, progress, threads)
+    else:
+        _make_out(out, ens)
     run_seconds = time.perf_counter() - start
     t0 = time.perf_counter()
     summary = aggregate(out, ens, records)
