@@ -281,6 +281,7 @@ def test_member_streams_depend_only_on_seed_and_member():
     assert case.spec.debris[0].y == 0.26 and case.spec.debris[0].density == \
         values["debris.L1.density"]
     assert case.spec.output.fields is False and case.spec.output.maxima is True
+    assert member_case(ens, 4, keep="fields")[0].spec.output.fields is True
 
 
 def test_normal_truncated_and_lognormal_draws(tmp_path):
