@@ -29,7 +29,12 @@ import numpy as np
 from numba import njit, prange
 
 from flotsim.swe.kernels import FAST, HOT
-from flotsim.swe.step import SERIAL_CELLS, _active_columns, _serial_twin
+from flotsim.swe.step import SERIAL_CELLS, _active_columns
+
+try:  # the compile helpers moved to flotsim._jit on main
+    from flotsim._jit import serial_twin as _serial_twin
+except ImportError:  # pragma: no cover - this branch's older layout
+    from flotsim.swe.step import _serial_twin
 
 
 @njit(**HOT)
