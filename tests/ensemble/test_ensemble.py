@@ -36,8 +36,15 @@ def _quiet(*_args) -> None:
 
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
-    out = tmp_path_factory.mktemp("ensemble") / "ref"
-    return run_ensemble(CASE, out, workers=2, progress=False, echo=_quiet)
+    base = tmp_path_factory.mktemp("ensemble")
+    # Fill the Numba cache first, in one process: every worker then loads the same compiled
+    # code.  (Seen on a merge with main: code a worker compiled itself and code loaded from
+    # the cache gave results differing at round-off, which would break the comparisons.)
+    case, _ = member_case(load_ensemble(CASE), 0)
+    (base / "warm.toml").write_text(case.text)
+    subprocess.run([sys.executable, "-m", "flotsim", "run", str(base / "warm.toml"), "--out",
+                    str(base / "warm"), "--quiet"], check=True, timeout=1200)
+    return run_ensemble(CASE, base / "ref", workers=2, progress=False, echo=_quiet)
 
 
 def _load(path: Path) -> xr.Dataset:
