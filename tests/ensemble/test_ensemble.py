@@ -38,8 +38,8 @@ def _quiet(*_args) -> None:
 def reference(tmp_path_factory):
     base = tmp_path_factory.mktemp("ensemble")
     # Fill the Numba cache first, in one process: every worker then loads the same compiled
-    # code.  (Seen on a merge with main: code a worker compiled itself and code loaded from
-    # the cache gave results differing at round-off, which would break the comparisons.)
+    # code.  (Seen here: a run that compiled its kernels itself and one that loaded them from
+    # the cache differ at round-off, which would break the comparisons on a cold cache.)
     case, _ = member_case(load_ensemble(CASE), 0)
     (base / "warm.toml").write_text(case.text)
     subprocess.run([sys.executable, "-m", "flotsim", "run", str(base / "warm.toml"), "--out",
