@@ -32,7 +32,7 @@ from flotsim.io.checkpoint import (
 )
 from flotsim.io.outdir import prepare_output_dir
 from flotsim.io.tables import write_summary
-from flotsim.outputs import FieldOutput, GaugeOutput, StructureForceOutput
+from flotsim.outputs import FieldOutput, GaugeOutput, MaximaOutput, StructureForceOutput
 from flotsim.simulation import Simulation
 
 
@@ -202,7 +202,8 @@ def _run_locked(case: Case, model: Any, out: Path, saved: dict | None, progress:
                         every=checkpoint_every, resume_hint=_resume_hint(case, out))
     sim = Simulation(model, spec.time.end, _default_cfl(case), outputs,
                      cells=flow.grid.cells, min_time_step=spec.time.min_time_step,
-                     progress=progress, checkpointer=ckpt)
+                     progress=progress, checkpointer=ckpt,
+                     observers=_observers(case, model, out))
     if saved is None:
         initial_volume = flow.volume
     else:
@@ -263,6 +264,15 @@ def _outputs(case: Case, model: Any, out: Path) -> list:
     if hasattr(model, "outputs"):
         outputs.extend(model.outputs(out, spec.time.gauge_interval))
     return outputs
+
+
+def _observers(case: Case, model: Any, out: Path) -> list:
+    """Per-step observers of a run: the maxima tracker (``maxima.nc``)."""
+    spec = case.spec
+    if not spec.output.maxima:
+        return []
+    return [MaximaOutput(out / "maxima.nc", model, spec.output.arrival_depth, spec.name,
+                         [s.model_dump() for s in spec.structures])]
 
 
 def _summary(case: Case, sim: Simulation, flow: Any, initial_volume: float,

@@ -39,6 +39,14 @@ class Output(Protocol):
     def close(self) -> None: ...
 
 
+class Observer(Protocol):
+    """A per-step observer: ``after_step(model)`` after every step, ``close()`` at the end."""
+
+    def after_step(self, model: Any) -> None: ...
+
+    def close(self) -> None: ...
+
+
 @dataclass
 class Schedule:
     """Multiples ``k * interval`` of an output interval, without accumulated round-off."""
@@ -97,6 +105,9 @@ class Simulation:
     checkpointer : flotsim.io.checkpoint.Checkpointer, optional
         Called after every step (``after_step(sim)``): writes checkpoints and stops the run
         on SIGINT/SIGTERM (raising :class:`flotsim.io.checkpoint.RunInterrupted`).
+    observers : list of Observer, optional
+        Called after every step (``after_step(model)``, once the clock is set), before the
+        scheduled outputs; closed at the end like the outputs.
     """
 
     #: not part of a checkpoint (see :meth:`checkpoint_state`)
@@ -104,11 +115,12 @@ class Simulation:
 
     def __init__(self, model: Model, end: float, cfl: float, outputs: list, cells: int,
                  min_time_step: float = 1e-9, progress: bool = True,
-                 checkpointer: Any = None):
+                 checkpointer: Any = None, observers: list | None = None):
         self.model = model
         self.end = float(end)
         self.cfl = float(cfl)
         self.outputs = list(outputs)
+        self.observers = list(observers or [])
         self.schedules = [Schedule(o.interval, self.end) for o in self.outputs]
         self.min_time_step = min_time_step
         self.progress = progress
@@ -170,6 +182,8 @@ class Simulation:
                 self.stats.steps += 1
                 self.stats.min_time_step = min(self.stats.min_time_step, dt)
                 self.stats.max_time_step = max(self.stats.max_time_step, dt)
+                for obs in self.observers:
+                    obs.after_step(model)
                 self._write_due(model.time)
                 if self.checkpointer is not None:
                     self._checkpoint()
@@ -188,7 +202,7 @@ class Simulation:
             self.stats.simulated_time = model.time
             if bar is not None:
                 bar.close()
-            for out in self.outputs:
+            for out in [*self.outputs, *self.observers]:
                 out.close()
         return self.stats
 

@@ -336,6 +336,10 @@ class OutputSection(_Strict):
     plots: bool = True
     #: simulated seconds between checkpoints (``checkpoint.npz``); omitted: none
     checkpoint_interval: PositiveFloat | None = None
+    #: write maxima.nc (per-cell maxima and arrival times, tracked at every step)
+    maxima: bool = True
+    #: depth (m) whose first exceedance is a cell's arrival time in maxima.nc
+    arrival_depth: PositiveFloat = 0.01
 
 
 class DebrisModelSection(_Strict):

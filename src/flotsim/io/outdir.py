@@ -28,6 +28,8 @@ LOCK_NAME = ".flotsim.lock"
 #: names and glob patterns of the files a flotsim run writes into its output directory.
 FLOTSIM_OUTPUTS: tuple[str, ...] = (
     "fields.nc",
+    "maxima.nc",
+    ".maxima.nc.tmp",
     "gauges.csv",
     "structure_forces.csv",
     "debris.csv",
