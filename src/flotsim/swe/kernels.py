@@ -186,7 +186,7 @@ def friction_factor(qx, qy, h, dt, g, manning):
     dt : float
         Step (s).
     g, manning : float
-        Gravity (m/s^2) and Manning's n (s/m^(1/3)).
+        Gravity (m/s^2) and Manning's n of the cell (s/m^(1/3)).
     """
     a = dt * g * manning * manning / h ** (7.0 / 3.0)
     q = math.sqrt(qx * qx + qy * qy)

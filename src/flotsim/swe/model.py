@@ -32,8 +32,8 @@ class SWEParameters:
     ----------
     gravity : float
         Gravitational acceleration (m/s^2).
-    manning : float
-        Manning roughness n (s/m^(1/3)); 0 for a frictionless bed.
+    manning : float or (ny, nx) array
+        Manning roughness n (s/m^(1/3)), uniform or per cell; 0 for a frictionless bed.
     limiter : str
         Slope limiter: ``minmod`` (default), ``vanleer``, ``mc``, ``superbee`` or ``none``
         (first order).
@@ -48,7 +48,7 @@ class SWEParameters:
     """
 
     gravity: float = 9.81
-    manning: float = 0.0
+    manning: float | np.ndarray = 0.0
     limiter: str = "minmod"
     riemann: str = "hllc"
     eddy_viscosity: float = 0.0
@@ -124,6 +124,10 @@ class ShallowWaterModel:
         self._source_x = np.zeros(shape)
         self._source_y = np.zeros(shape)
         self._faces = structure_faces(self.labels)
+        self._manning = self._manning_cells(self.parameters.manning)
+        # the uniform n (0: no friction), or -1 where it varies (see step.step)
+        inner = self._manning[1:-1, 1:-1]
+        self._n_uniform = float(inner.flat[0]) if np.all(inner == inner.flat[0]) else -1.0
         nb = step.default_blocks(grid.cells)
         self._ws = _Workspace(
             edges=np.zeros((2 * (nb + 1), kernels.N_PRED, shape[1])),
@@ -151,6 +155,17 @@ class ShallowWaterModel:
         z[:, -1] = z[:, -2]
         z[0, :] = z[1, :]
         z[-1, :] = z[-2, :]
+
+    def _manning_cells(self, manning: float | np.ndarray) -> np.ndarray:
+        """Manning n (s/m^(1/3)) on the padded grid, shape (ny+2, nx+2); ghosts copy the
+        edge cells (only fluid cells use it)."""
+        ny, nx = self.grid.ny, self.grid.nx
+        n = np.asarray(manning, dtype=float)
+        if n.ndim and n.shape != (ny, nx):
+            raise ValueError(f"manning has shape {n.shape}, expected {(ny, nx)} or a scalar")
+        if not np.all(np.isfinite(n) & (n >= 0.0)):
+            raise ValueError("manning must be finite and >= 0 in every cell")
+        return np.pad(np.broadcast_to(n, (ny, nx)), 1, mode="edge").astype(float)
 
     def _build_kinds(self) -> np.ndarray:
         kind = np.full(self._z.shape, kernels.SOLID, dtype=np.int8)
@@ -313,8 +328,8 @@ class ShallowWaterModel:
             ws.wall_y.fill(0.0)
         self._kernels[0](self._eta, self._qx, self._qy, self._z, self._kind, self._source_x,
                          self._source_y, dt, g.dx, g.dy, p.gravity, p.dry_depth, self._limiter,
-                         p.manning, self._riemann, p.eddy_viscosity, two_d, ws.wall_x,
-                         ws.wall_y, ws.block_stats.shape[0], ws.edges, ws.row_lo, ws.row_hi,
+                         self._manning, self._n_uniform, self._riemann, p.eddy_viscosity,
+                         two_d, ws.wall_x, ws.wall_y, ws.block_stats.shape[0], ws.edges, ws.row_lo, ws.row_hi,
                          ws.row_special, ws.block_stats)
         return ws.block_stats
 

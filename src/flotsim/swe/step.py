@@ -286,15 +286,16 @@ def _predict_cells(j, i0, i1, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limite
 
 
 @njit(**INLINE)
-def _predict_friction(j, i0, i1, kind, dt, g, h_dry, manning, out):
+def _predict_friction(j, i0, i1, kind, dt, g, h_dry, manning, n0, per_cell, out):
     """Implicit Manning friction over the half step, on the predicted velocities of the wet
     fluid cells ``i0 .. i1 - 1`` of row ``j`` (the same friction as the corrector, so a
-    steady friction-balanced flow does not depend on the time step)."""
+    steady friction-balanced flow does not depend on the time step).  Each cell's n is
+    ``manning[j, i]`` if ``per_cell`` (a literal), else the uniform ``n0``."""
     for i in range(i0, i1):
         hh = out[P_H][i]
         if kind[j, i] == FLUID and hh > h_dry:
             factor = friction_factor(out[P_U][i] * hh, out[P_V][i] * hh, hh, 0.5 * dt, g,
-                                     manning)
+                                     manning[j, i] if per_cell else n0)
             out[P_U][i] *= factor
             out[P_V][i] *= factor
 
@@ -314,7 +315,7 @@ def _still_cells(j, i0, i1, eta, qx, qy, z, h_dry, out):
 
 @njit(**HOT)
 def predict_row(j, i_lo, i_hi, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter,
-                source_x, source_y, manning, out):
+                source_x, source_y, manning, n_uniform, out):
     """MUSCL-Hancock step 1 for columns ``i_lo .. i_hi`` of row ``j``: limited slopes and the
     half-step predictor.
 
@@ -336,8 +337,10 @@ def predict_row(j, i_lo, i_hi, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limit
         Slope limiter code (:data:`flotsim.swe.kernels.LIMITERS`).
     source_x, source_y : (ny+2, nx+2) float64
         External momentum source (m^2/s^2).
-    manning : float
-        Manning n (s/m^(1/3)).
+    manning : (ny+2, nx+2) float64
+        Manning n of each cell (s/m^(1/3)).
+    n_uniform : float
+        The n of every cell when it is uniform (0: no friction pass), -1 when it varies.
     out : tuple of N_PRED (nx+2,) float64 arrays
         Out, rows ``P_*``: depth (m) and velocities (m/s) at t + dt/2 (ghosts and dry cells:
         values at time n), and the half undivided differences of h, z, u, v in x and y.
@@ -367,8 +370,10 @@ def predict_row(j, i_lo, i_hi, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limit
     else:
         _predict_cells(j, i_lo, i1, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter,
                        source_x, source_y, out)
-    if manning > 0.0:
-        _predict_friction(j, i_lo, i1, kind, dt, g, h_dry, manning, out)
+    if n_uniform > 0.0:
+        _predict_friction(j, i_lo, i1, kind, dt, g, h_dry, manning, n_uniform, False, out)
+    elif n_uniform < 0.0:
+        _predict_friction(j, i_lo, i1, kind, dt, g, h_dry, manning, n_uniform, True, out)
 
 
 # --------------------------------------------------------------------------- faces
@@ -675,11 +680,12 @@ def _update_cells(j, i0, i1, eta, qx, qy, z, kind, X, S, N, dt, dx, dy, g, h_dry
 
 @njit(**INLINE)
 def _finish_cells(j, i0, i1, eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry,
-                  manning, friction, two_d, area, speed):
+                  manning, n0, friction, per_cell, two_d, area, speed):
     """Implicit Manning friction (if ``friction``) and the external source on the wet fluid
     cells ``i0 .. i1 - 1`` of row ``j``, after :func:`_update_cells`; the wave-speed ratio
     ``(|u| + c) / dx`` (max with y in 2D, 1/s) of each cell into ``speed[i]`` (0 for dry and
-    non-fluid cells).  Returns the water volume of the cells (m^3)."""
+    non-fluid cells).  Each cell's n is ``manning[j, i]`` (ny+2, nx+2) if ``per_cell`` (a
+    literal), else the uniform ``n0``.  Returns the water volume of the cells (m^3)."""
     e = eta[j, i0:i1]
     qxr = qx[j, i0:i1]
     qyr = qy[j, i0:i1]
@@ -687,6 +693,7 @@ def _finish_cells(j, i0, i1, eta, qx, qy, z, kind, source_x, source_y, dt, dx, d
     kc = kind[j, i0:i1]
     sx = source_x[j, i0:i1]
     sy = source_y[j, i0:i1]
+    nc = manning[j, i0:i1]
     sp = speed[i0:i1]
     rdx = 1.0 / dx
     rdy = 1.0 / dy
@@ -698,7 +705,8 @@ def _finish_cells(j, i0, i1, eta, qx, qy, z, kind, source_x, source_y, dt, dx, d
         a = qxr[i]
         b = qyr[i]
         if friction:
-            factor = friction_factor(a, b, h, dt, g, manning) if wet else 1.0
+            n = nc[i] if per_cell else n0
+            factor = friction_factor(a, b, h, dt, g, n) if wet else 1.0
             a *= factor
             b *= factor
         # the external source after friction: the flow gains exactly dt * S_p
@@ -740,7 +748,7 @@ def _first_bad(j, i0, i1, eta, qx, qy, kind, nx2):
 
 @njit(**HOT)
 def update_row(j, a, c, eta, qx, qy, z, kind, source_x, source_y, X, S, N, dt, dx, dy, g,
-               h_dry, manning, two_d, speed):
+               h_dry, manning, n_uniform, two_d, speed):
     """Update cells ``a .. c`` of row ``j`` from the fluxes of its faces: ``X`` (x faces,
     face ``i`` west of cell ``i``), ``S`` and ``N`` (y faces south and north of the row).
 
@@ -752,12 +760,19 @@ def update_row(j, a, c, eta, qx, qy, z, kind, source_x, source_y, X, S, N, dt, d
     area = dx * dy
     clipped, n_bad = _update_cells(j, a, c + 1, eta, qx, qy, z, kind, X, S, N, dt, dx, dy, g,
                                    h_dry, area)
-    if manning > 0.0:
+    # uniform n, n per cell, no friction: each a loop of its own (n a constant in the first)
+    if n_uniform > 0.0:
         volume = _finish_cells(j, a, c + 1, eta, qx, qy, z, kind, source_x, source_y, dt, dx,
-                               dy, g, h_dry, manning, True, two_d, area, speed)
+                               dy, g, h_dry, manning, n_uniform, True, False, two_d, area,
+                               speed)
+    elif n_uniform < 0.0:
+        volume = _finish_cells(j, a, c + 1, eta, qx, qy, z, kind, source_x, source_y, dt, dx,
+                               dy, g, h_dry, manning, n_uniform, True, True, two_d, area,
+                               speed)
     else:
         volume = _finish_cells(j, a, c + 1, eta, qx, qy, z, kind, source_x, source_y, dt, dx,
-                               dy, g, h_dry, manning, False, two_d, area, speed)
+                               dy, g, h_dry, manning, n_uniform, False, False, two_d, area,
+                               speed)
     first = -1
     if n_bad > 0:
         first = _first_bad(j, a, c + 1, eta, qx, qy, kind, eta.shape[1])
@@ -767,8 +782,8 @@ def update_row(j, a, c, eta, qx, qy, z, kind, source_x, source_y, X, S, N, dt, d
 # --------------------------------------------------------------------------- the step
 @njit(cache=True, parallel=True, fastmath=FAST, error_model="numpy")
 def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter, manning,
-         tangential, viscosity, two_d, wall_x, wall_y, n_blocks, edges, row_lo, row_hi,
-         row_special, block_stats):
+         n_uniform, tangential, viscosity, two_d, wall_x, wall_y, n_blocks, edges, row_lo,
+         row_hi, row_special, block_stats):
     """One MUSCL-Hancock step: predictor rows made on the fly, HLL(C) fluxes, full update.
 
     Updates ``eta, qx, qy`` in place (interior fluid cells), adds the bed-slope source,
@@ -795,8 +810,13 @@ def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter
         sizes (m), gravity (m/s^2), dry threshold (m).
     limiter, tangential : int
         Slope limiter code and Riemann solver code (:mod:`flotsim.swe.kernels`).
-    manning, viscosity : float
-        Manning n (s/m^(1/3)) and eddy viscosity (m^2/s).
+    manning : (ny+2, nx+2) float64
+        Manning n of each cell (s/m^(1/3)); only fluid cells use it.
+    n_uniform : float
+        The n of every cell when it is uniform (0: the friction passes are skipped), -1 when
+        it varies from cell to cell.
+    viscosity : float
+        Eddy viscosity (m^2/s).
     two_d : bool
         False for a 1D run.
     wall_x, wall_y : (ny+2, nx+2) float64
@@ -828,7 +848,7 @@ def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter
         pl, ph = _predicted_columns(row, row_lo, row_hi)
         tmp = _pred_rows(nx2)
         predict_row(row, pl, ph, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry, limiter,
-                    source_x, source_y, manning, tmp)
+                    source_x, source_y, manning, n_uniform, tmp)
         _store_pred(tmp, edges, k, max(pl, 0), min(ph, nx2 - 1))
     for b in prange(n_blocks):
         j0 = 1 + b * rows_per_block
@@ -868,7 +888,7 @@ def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter
                                min(ph, nx2 - 1))
                 else:
                     predict_row(jn, pl, ph, eta, qx, qy, z, kind, dt, dx, dy, g, h_dry,
-                                limiter, source_x, source_y, manning, Pn)
+                                limiter, source_x, source_y, manning, n_uniform, Pn)
                 if two_d:
                     outflow += dx * _y_faces(jn, min(a, an), max(c, cn), Pc, Pn, z, kind, g,
                                              tangential, viscosity, dy,
@@ -878,7 +898,7 @@ def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter
                                          dx, row_special[j], X, wall_x)
                 rs, rv, rc, rb, rf = update_row(j, a, c, eta, qx, qy, z, kind, source_x,
                                                 source_y, X, S, N, dt, dx, dy, g, h_dry,
-                                                manning, two_d, speed)
+                                                manning, n_uniform, two_d, speed)
                 smax = max(smax, rs)
                 volume += rv
                 clipped += rc
