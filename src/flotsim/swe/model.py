@@ -124,10 +124,7 @@ class ShallowWaterModel:
         self._source_x = np.zeros(shape)
         self._source_y = np.zeros(shape)
         self._faces = structure_faces(self.labels)
-        self._manning = self._manning_cells(self.parameters.manning)
-        # the uniform n (0: no friction), or -1 where it varies (see step.step)
-        inner = self._manning[1:-1, 1:-1]
-        self._n_uniform = float(inner.flat[0]) if np.all(inner == inner.flat[0]) else -1.0
+        self._manning, self._n_uniform = self._manning_cells(self.parameters.manning)
         nb = step.default_blocks(grid.cells)
         self._ws = _Workspace(
             edges=np.zeros((2 * (nb + 1), kernels.N_PRED, shape[1])),
@@ -156,16 +153,23 @@ class ShallowWaterModel:
         z[0, :] = z[1, :]
         z[-1, :] = z[-2, :]
 
-    def _manning_cells(self, manning: float | np.ndarray) -> np.ndarray:
-        """Manning n (s/m^(1/3)) on the padded grid, shape (ny+2, nx+2); ghosts copy the
-        edge cells (only fluid cells use it)."""
+    def _manning_cells(self, manning: float | np.ndarray) -> tuple[np.ndarray, float]:
+        """The kernel's Manning arguments (see :func:`flotsim.swe.step.step`).
+
+        Returns ``(n per cell, n_uniform)``: for a uniform n (a scalar, or an array with one
+        value) a (1, 1) placeholder that the kernel does not read and that value; otherwise n
+        (s/m^(1/3)) on the padded grid, shape (ny+2, nx+2), ghosts copying the edge cells,
+        and -1.
+        """
         ny, nx = self.grid.ny, self.grid.nx
         n = np.asarray(manning, dtype=float)
         if n.ndim and n.shape != (ny, nx):
             raise ValueError(f"manning has shape {n.shape}, expected {(ny, nx)} or a scalar")
         if not np.all(np.isfinite(n) & (n >= 0.0)):
             raise ValueError("manning must be finite and >= 0 in every cell")
-        return np.pad(np.broadcast_to(n, (ny, nx)), 1, mode="edge").astype(float)
+        if np.all(n == n.flat[0]):
+            return np.zeros((1, 1)), float(n.flat[0])
+        return np.pad(n, 1, mode="edge"), -1.0
 
     def _build_kinds(self) -> np.ndarray:
         kind = np.full(self._z.shape, kernels.SOLID, dtype=np.int8)
