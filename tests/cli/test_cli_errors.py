@@ -89,10 +89,9 @@ def test_missing_raster(tmp_path, capsys):
 
 
 def test_malformed_raster(tmp_path, capsys):
-    (tmp_path / "bed.asc").write_text("ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\n"
-                                      "cellsize 1\n0 0\n0 x\n")
+    (tmp_path / "bed.asc").write_text("this is not\na raster\n")
     rc, err = _run(tmp_path, BASE_2D, capsys)
-    _assert_error(rc, err, "bed.file", "not a number")
+    _assert_error(rc, err, "bed.file", "cannot read raster file")
 
 
 def test_unknown_builtin(capsys):

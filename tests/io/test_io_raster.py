@@ -1,131 +1,111 @@
-"""ESRI ASCII grids: round trip, bilinear sampling, malformed files."""
+"""Rasters onto the model grid through rasterio (GDAL): GeoTIFF and ESRI ASCII, the three
+resampling methods, other CRSs, coverage and no-data errors."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from flotsim.errors import UserError
-from flotsim.io.raster import Raster, read_esri_ascii, write_esri_ascii
+rasterio = pytest.importorskip("rasterio")
+pyproj = pytest.importorskip("pyproj")
 
-HEADER = "ncols 3\nnrows 2\nxllcorner 0\nyllcorner 10\ncellsize 2\n"
+from rasterio.transform import from_origin  # noqa: E402
 
+from flotsim.errors import CaseError  # noqa: E402
+from flotsim.grid import Grid  # noqa: E402
+from flotsim.io.gis import read_raster  # noqa: E402
 
-def _linear(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    return 0.3 + 0.07 * x[None, :] - 0.02 * y[:, None]
-
-
-@pytest.fixture
-def linear_raster(tmp_path) -> tuple[Raster, np.ndarray, np.ndarray]:
-    x = 100.0 + 0.5 * np.arange(9) + 0.25
-    y = -4.0 + 0.5 * np.arange(6) + 0.25
-    path = write_esri_ascii(tmp_path / "bed.asc", x, y, _linear(x, y))
-    return read_esri_ascii(path), x, y
+UTM = pyproj.CRS.from_epsg(32610)
+X0, Y0 = 500_000.0, 4_100_000.0
 
 
-def test_round_trip_is_exact(linear_raster):
-    raster, x, y = linear_raster
-    np.testing.assert_array_equal(raster.x, x)
-    np.testing.assert_array_equal(raster.y, y)
-    np.testing.assert_array_equal(raster.values, _linear(x, y))
-    assert raster.values.dtype == np.float64
-    assert raster.shape == (6, 9)
-    assert raster.cellsize == 0.5
+def _linear(x, y):
+    return 250.0 + 0.07 * (x - X0) - 0.02 * (y - Y0)
 
 
-def test_bilinear_sampling_of_a_linear_field_is_exact(linear_raster):
-    raster, x, y = linear_raster
-    # a finer, offset grid reaching into the half-cell margins at both ends
-    xc = np.linspace(x[0] - 0.24, x[-1] + 0.24, 23)
-    yc = np.linspace(y[0] - 0.25, y[-1] + 0.25, 17)
-    out = raster.sample(xc, yc)
-    assert out.shape == (17, 23)
-    np.testing.assert_allclose(out, _linear(xc, yc), rtol=0, atol=1e-12)
+def _write(path, values_south_first, x0, y1, cell, crs="EPSG:32610", nodata=None,
+           driver="GTiff"):
+    ny, nx = values_south_first.shape
+    with rasterio.open(path, "w", driver=driver, width=nx, height=ny, count=1,
+                       dtype="float64", crs=crs, transform=from_origin(x0, y1, cell, cell),
+                       nodata=nodata) as ds:
+        ds.write(values_south_first[::-1], 1)
+    return path
 
 
-def test_sampling_at_the_raster_centres_returns_the_values(linear_raster):
-    raster, x, y = linear_raster
-    np.testing.assert_array_equal(raster.sample(x, y), raster.values)
+def _raster(tmp_path, cell=1.0, n=40, crs="EPSG:32610", driver="GTiff", name="bed.tif"):
+    x = X0 + (np.arange(n) + 0.5) * cell
+    y = Y0 + (np.arange(n) + 0.5) * cell
+    return _write(tmp_path / name, _linear(x[None, :], y[:, None]), X0, Y0 + n * cell, cell,
+                  crs=crs, driver=driver)
 
 
-def test_rows_are_stored_south_first_and_nodata_is_nan(tmp_path):
-    path = tmp_path / "g.asc"
-    path.write_text(HEADER + "NODATA_value -9999\n1 2 3\n4 -9999 6\n")
-    r = read_esri_ascii(path)
-    np.testing.assert_array_equal(r.x, [1.0, 3.0, 5.0])
-    np.testing.assert_array_equal(r.y, [11.0, 13.0])
-    np.testing.assert_array_equal(r.values[1], [1.0, 2.0, 3.0])  # first file row: north
-    assert np.isnan(r.values[0, 1])
+def test_aligned_raster_is_read_exactly_with_rows_south_first(tmp_path):
+    path = _raster(tmp_path)
+    grid = Grid(X0 + 5.0, X0 + 25.0, Y0 + 3.0, Y0 + 13.0, 1.0)
+    out = read_raster(path, grid, UTM, "bilinear", "bed.file", "case.toml")
+    np.testing.assert_array_equal(out, _linear(grid.x[None, :], grid.y[:, None]))
 
 
-def test_header_is_case_insensitive_and_accepts_centres_and_wrapped_rows(tmp_path):
-    path = tmp_path / "g.asc"
-    path.write_text("NCOLS 3\nNRows 2\nXLLCENTER 1\nyllCenter 11\nCELLSIZE 2\n1 2 3 4\n5 6\n")
-    r = read_esri_ascii(path)
-    np.testing.assert_array_equal(r.x, [1.0, 3.0, 5.0])
-    np.testing.assert_array_equal(r.values, [[4.0, 5.0, 6.0], [1.0, 2.0, 3.0]])
+def test_esri_ascii_reads_through_gdal(tmp_path):
+    path = _raster(tmp_path, driver="AAIGrid", name="bed.asc", crs=None)
+    grid = Grid(X0 + 2.0, X0 + 30.0, Y0 + 1.0, Y0 + 21.0, 0.5)
+    out = read_raster(path, grid, None, "bilinear", "bed.file", "case.toml")
+    # bilinear interpolation of a linear field is exact away from the raster's edge
+    np.testing.assert_allclose(out, _linear(grid.x[None, :], grid.y[:, None]), atol=1e-9)
 
 
-def test_nodata_in_the_sampled_area_is_an_error(tmp_path):
-    path = tmp_path / "holes.asc"
-    path.write_text(HEADER + "NODATA_value -9999\n1 2 3\n4 -9999 6\n")
-    r = read_esri_ascii(path)
-    np.testing.assert_array_equal(r.sample([1.0], [13.0]), [[1.0]])  # zero weight on hole
-    with pytest.raises(UserError, match="holes.asc.*no data"):
-        r.sample(np.array([2.5, 3.0]), np.array([11.5]))
+def test_average_is_the_block_mean(tmp_path):
+    path = _raster(tmp_path, cell=0.5, n=80)
+    grid = Grid(X0, X0 + 40.0, Y0, Y0 + 40.0, 2.0)
+    out = read_raster(path, grid, UTM, "average", "bed.file", "case.toml")
+    # the mean of a linear field over a block is its value at the block centre
+    np.testing.assert_allclose(out, _linear(grid.x[None, :], grid.y[:, None]), atol=1e-9)
+    near = read_raster(path, grid, UTM, "nearest", "bed.file", "case.toml")
+    assert np.max(np.abs(near - out)) > 0.01  # nearest picks one of the fine cells
 
 
-@pytest.mark.parametrize(
-    ("xc", "yc"),
-    [([-0.1, 1.0], [12.0]), ([1.0, 6.2], [12.0]), ([1.0], [9.8]), ([1.0], [14.3])],
-)
-def test_target_outside_the_raster_is_an_error(tmp_path, xc, yc):
-    path = tmp_path / "small.asc"
-    path.write_text(HEADER + "1 2 3\n4 5 6\n")
-    r = read_esri_ascii(path)
-    r.sample([0.0, 6.0], [10.0, 14.0])  # the extent itself is fine
-    with pytest.raises(UserError, match="small.asc.*outside its extent"):
-        r.sample(np.array(xc), np.array(yc))
+def test_raster_in_another_crs_is_reprojected(tmp_path):
+    # the same linear field written in UTM zone 11 coordinates (EPSG:32611): warped back
+    # to zone 10 it must match the field at the grid centres
+    tr = pyproj.Transformer.from_crs(UTM, pyproj.CRS.from_epsg(32611), always_xy=True)
+    back = pyproj.Transformer.from_crs(pyproj.CRS.from_epsg(32611), UTM, always_xy=True)
+    cx, cy = tr.transform(X0 + 50.0, Y0 + 50.0)
+    cell, n = 1.0, 140
+    xs = cx - 70.0 + (np.arange(n) + 0.5) * cell
+    ys = cy - 70.0 + (np.arange(n) + 0.5) * cell
+    xx, yy = np.meshgrid(xs, ys)
+    ux, uy = back.transform(xx, yy)
+    _write(tmp_path / "z11.tif", _linear(ux, uy), cx - 70.0, cy - 70.0 + n * cell, cell,
+           crs="EPSG:32611")
+    grid = Grid(X0 + 20.0, X0 + 80.0, Y0 + 20.0, Y0 + 80.0, 2.0)
+    out = read_raster(tmp_path / "z11.tif", grid, UTM, "bilinear", "bed.file", "case.toml")
+    # GDAL's warper places points to 1/8 of a source cell (its approximate transformer):
+    # 0.125 m times the field's gradient of 0.073 m/m
+    np.testing.assert_allclose(out, _linear(grid.x[None, :], grid.y[:, None]), atol=0.0095)
 
 
-@pytest.mark.parametrize(
-    ("text", "pattern"),
-    [
-        ("ncols 3\nnrows 2\nxllcorner 0\ncellsize 2\n1 2 3\n4 5 6\n", "'yllcorner'.*missing"),
-        ("nrows 2\nxllcorner 0\nyllcorner 0\ncellsize 2\n1 2 3\n4 5 6\n", "'ncols'.*missing"),
-        (HEADER + "1 2 3\n4 5\n", "expected nrows\\*ncols = 2\\*3 = 6 values.*found 5"),
-        (HEADER + "1 2 3\n4 5 6\n7\n", "found 7"),
-        (HEADER + "1 2 3\n4 x5 6\n", "line 7: value 'x5' is not a number"),
-        (HEADER.replace("cellsize 2", "cellsize two"), "line 5: .*'cellsize'"),
-        (HEADER.replace("cellsize 2", "cellsize -2") + "1 2 3\n4 5 6\n", "positive"),
-        (HEADER.replace("ncols 3", "ncols 2.5") + "1 2 3\n4 5 6\n", "positive integer"),
-        ("colour red\n" + HEADER, "line 1: unknown header key 'colour'"),
-        (HEADER + "ncols 3\n1 2 3\n4 5 6\n", "line 6: header key 'ncols' given twice"),
-        ("", "'ncols'.*missing"),
-    ],
-)
-def test_malformed_files_name_the_file(tmp_path, text, pattern):
-    path = tmp_path / "broken.asc"
-    path.write_text(text)
-    with pytest.raises(UserError, match=f"broken.asc.*{pattern}"):
-        read_esri_ascii(path)
+def test_raster_that_does_not_cover_the_domain(tmp_path):
+    path = _raster(tmp_path)
+    grid = Grid(X0 + 20.0, X0 + 60.0, Y0, Y0 + 10.0, 1.0)
+    with pytest.raises(CaseError, match=r"bed.file: raster file .*bed.tif does not cover the "
+                       r"domain: .* x 500040.5\.\.500059.5"):
+        read_raster(path, grid, UTM, "bilinear", "bed.file", "case.toml")
 
 
-def test_missing_file_names_the_file(tmp_path):
-    with pytest.raises(UserError, match="raster file .*nowhere.asc not found"):
-        read_esri_ascii(tmp_path / "nowhere.asc")
+def test_nodata_inside_the_domain_names_the_cell(tmp_path):
+    values = np.full((10, 10), 250.0)
+    values[4, 7] = -9999.0
+    _write(tmp_path / "hole.tif", values, X0, Y0 + 10.0, 1.0, nodata=-9999.0)
+    grid = Grid(X0, X0 + 10.0, Y0, Y0 + 10.0, 1.0)
+    with pytest.raises(CaseError, match=r"no data .*first at x = 500007.5 m, y = 4100004.5"):
+        read_raster(tmp_path / "hole.tif", grid, UTM, "nearest", "level_file", "case.toml")
 
 
-def test_writer_rejects_non_square_or_wrongly_shaped_grids(tmp_path):
-    x, y = np.arange(3.0), np.arange(2.0) * 2.0
-    with pytest.raises(UserError, match="uniform square cells"):
-        write_esri_ascii(tmp_path / "a.asc", x, y, np.zeros((2, 3)))
-    with pytest.raises(UserError, match="shape"):
-        write_esri_ascii(tmp_path / "a.asc", x, x, np.zeros((2, 3)))
-
-
-def test_writer_round_trips_nan_as_nodata(tmp_path):
-    x = y = np.array([0.5, 1.5])
-    values = np.array([[1.0, np.nan], [3.0, 4.0]])
-    r = read_esri_ascii(write_esri_ascii(tmp_path / "n.asc", x, y, values))
-    np.testing.assert_array_equal(r.values, values)
+def test_missing_and_unreadable_files(tmp_path):
+    grid = Grid(0.0, 1.0, 0.0, 1.0, 0.5)
+    with pytest.raises(CaseError, match="not found"):
+        read_raster(tmp_path / "none.tif", grid, None, "bilinear", "bed.file", "c")
+    (tmp_path / "junk.tif").write_text("not a raster")
+    with pytest.raises(CaseError, match="cannot read raster file"):
+        read_raster(tmp_path / "junk.tif", grid, None, "bilinear", "bed.file", "c")

@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.path import Path as MplPath
 
 from flotsim.case.load import Case
-from flotsim.errors import CaseError, UserError
+from flotsim.errors import CaseError
 from flotsim.grid import Grid
 from flotsim.swe.boundaries import SIDES, Boundary
 from flotsim.swe.model import ShallowWaterModel, SWEParameters
@@ -36,17 +36,59 @@ def build_grid(case: Case) -> Grid:
     return Grid(g.x[0], g.x[1], g.y[0], g.y[1], g.cell_size)
 
 
-def _raster(case: Case, name: str, key: str, grid: Grid) -> np.ndarray:
-    from flotsim.io.raster import read_esri_ascii
+def _raster(case: Case, name: str, key: str, grid: Grid, resampling: str) -> np.ndarray:
+    """A raster file of the case resampled onto the grid cells (:mod:`flotsim.io.gis`)."""
+    from flotsim.io import gis
 
     path = Path(name)
     if not path.is_absolute():
         path = case.base_dir / path
-    try:
-        raster = read_esri_ascii(path)
-        return raster.sample(grid.x, grid.y)
-    except UserError as exc:
-        raise CaseError(f"{case.source}: {key}: {exc}", key=key) from None
+    crs = gis.parse_crs(case.spec.grid.crs, "grid.crs", case.source) if case.spec.grid.crs \
+        else None
+    return gis.read_raster(path, grid, crs, resampling, key, case.source)
+
+
+def build_manning(case: Case, grid: Grid) -> float | np.ndarray:
+    """Manning n (s/m^(1/3)): ``physics.manning``, or per cell (ny, nx) from
+    ``physics.manning_file`` and the ``[[roughness]]`` polygons (later ones win)."""
+    p = case.spec.physics
+    if p.manning_file is None and not case.spec.roughness:
+        return p.manning
+    if grid.one_dimensional:
+        key = "physics.manning_file" if p.manning_file else "roughness"
+        raise CaseError(f"{case.source}: {key}: a roughness map needs a 2D grid", key=key)
+    if p.manning_file is not None:
+        n = _raster(case, p.manning_file, "physics.manning_file", grid, p.manning_resampling)
+        bad = ~(n >= 0.0)
+        if bad.any():
+            j, i = np.argwhere(bad)[0]
+            raise CaseError(f"{case.source}: physics.manning_file: Manning n must be >= 0, "
+                            f"got {n[j, i]:g} at x = {grid.x[i]:.10g}, y = {grid.y[j]:.10g} m",
+                            key="physics.manning_file")
+    else:
+        n = np.full((grid.ny, grid.nx), float(p.manning))
+    for k, r in enumerate(case.spec.roughness):
+        n[_roughness_mask(case, k, r, grid)] = r.manning
+    return n
+
+
+def _roughness_mask(case: Case, k: int, r, grid: Grid) -> np.ndarray:
+    """Cells whose centre lies in the ``[[roughness]]`` entry ``k`` (ny, nx)."""
+    if r.polygon is not None:
+        xx, yy = grid.centres()
+        pts = np.column_stack([xx.ravel(), yy.ravel()])
+        return MplPath(np.array(r.polygon)).contains_points(pts).reshape(xx.shape)
+    import shapely
+
+    from flotsim.case.sources import resolve_path
+    from flotsim.io import gis
+
+    key = f"roughness[{k}].file"
+    crs = gis.parse_crs(case.spec.grid.crs, "grid.crs", case.source) if case.spec.grid.crs \
+        else None
+    frame = gis.read_layer(resolve_path(case.base_dir, r.file), r.layer, r.where, crs,
+                           "polygon", key, case.source)
+    return gis.cells_inside(shapely.union_all(frame.geometry.values), grid)
 
 
 def build_bed(case: Case, grid: Grid) -> np.ndarray:
@@ -60,7 +102,7 @@ def build_bed(case: Case, grid: Grid) -> np.ndarray:
         if grid.one_dimensional:
             raise CaseError(f"{case.source}: bed.file: a raster bed needs a 2D grid",
                             key="bed.file")
-        return _raster(case, bed.file, "bed.file", grid)
+        return _raster(case, bed.file, "bed.file", grid, bed.resampling)
     return np.full(shape, float(bed.elevation if bed.elevation is not None else 0.0))
 
 
@@ -100,7 +142,8 @@ def build_initial_state(case: Case, grid: Grid, bed: np.ndarray
             if grid.one_dimensional:
                 raise CaseError(f"{case.source}: initial[{k}].level_file: a raster needs a "
                                 "2D grid", key=f"initial[{k}].level_file")
-            value = _raster(case, region.level_file, f"initial[{k}].level_file", grid)
+            value = _raster(case, region.level_file, f"initial[{k}].level_file", grid,
+                            region.resampling)
         level = np.where(mask, np.maximum(value, bed), level)
         u = np.where(mask, region.u, u)
         v = np.where(mask, region.v, v)
@@ -151,7 +194,8 @@ def build_flow_model(case: Case) -> ShallowWaterModel:
     grid = build_grid(case)
     bed = build_bed(case, grid)
     p = case.spec.physics
-    params = SWEParameters(gravity=p.gravity, manning=p.manning, limiter=p.limiter,
+    params = SWEParameters(gravity=p.gravity, manning=build_manning(case, grid),
+                           limiter=p.limiter,
                            riemann=p.riemann, eddy_viscosity=p.eddy_viscosity,
                            water_density=p.water_density, dry_depth=p.dry_depth)
     structures = build_structures(case)

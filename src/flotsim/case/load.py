@@ -109,6 +109,9 @@ def from_dict(data: dict, base_dir: Path | str = ".", source: str = "<dict>",
         raise _case_error(exc, source, text, data) from None
     if text is None:
         text = _to_toml(spec.model_dump(exclude_none=True))
+    from flotsim.case.sources import expand_sources
+
+    spec = expand_sources(spec, Path(base_dir), source)
     case = Case(spec=spec, base_dir=Path(base_dir), source=source, text=text)
     from flotsim.case.checks import check_case
 

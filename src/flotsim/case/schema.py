@@ -10,6 +10,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from flotsim.case.schema_gis import DebrisSourceSpec, Resampling, RoughnessSpec
+
 PositiveFloat = Annotated[float, Field(gt=0.0)]
 NonNegativeFloat = Annotated[float, Field(ge=0.0)]
 Pair = tuple[float, float]
@@ -57,6 +59,8 @@ class GridSection(_Strict):
     cell_size: PositiveFloat
     #: flume width (m) of a 1D run (spreads debris counter-forces); ignored in 2D
     width: PositiveFloat = 1.0
+    #: coordinate system of x, y ("EPSG:32610"); omitted: the bed raster's (projected, m)
+    crs: str | None = None
 
     @field_validator("x")
     @classmethod
@@ -79,6 +83,9 @@ class PhysicsSection(_Strict):
     eddy_viscosity: NonNegativeFloat = 0.0
     water_density: PositiveFloat = 1000.0
     dry_depth: PositiveFloat = 1e-6
+    #: Manning n from a raster (replaces ``manning``; ``[[roughness]]`` polygons override it)
+    manning_file: str | None = None
+    manning_resampling: Resampling = "bilinear"
 
 
 class BedSection(_Strict):
@@ -86,7 +93,9 @@ class BedSection(_Strict):
 
     elevation: float | None = None
     profile: list[Pair] | None = None
+    #: any raster GDAL reads (GeoTIFF, ESRI ASCII, NetCDF), resampled onto the grid
     file: str | None = None
+    resampling: Resampling = "bilinear"
 
     @field_validator("profile")
     @classmethod
@@ -119,6 +128,8 @@ class InitialRegion(_Strict):
     depth: NonNegativeFloat | None = None
     level_profile: list[Pair] | None = None
     level_file: str | None = None
+    #: how level_file is resampled onto the grid
+    resampling: Resampling = "bilinear"
     u: float = 0.0
     v: float = 0.0
 
@@ -217,17 +228,35 @@ class Gauge(_Strict):
 
 
 class StructureSpec(_Strict):
-    """``[[structures]]``: a solid polygon (m) that acts as a wall for the flow."""
+    """``[[structures]]``: a solid polygon (m) that acts as a wall for the flow, or
+    ``file`` (+ ``layer``, ``name_field``, ``where``): one structure per polygon of a vector
+    layer (expanded into polygons when the case is loaded, :mod:`flotsim.case.sources`)."""
 
-    name: str = Field(min_length=1)
-    polygon: list[Pair]
+    name: str | None = Field(default=None, min_length=1)
+    polygon: list[Pair] | None = None
+    file: str | None = None
+    layer: str | None = None
+    name_field: str | None = None
+    where: str | None = None
 
     @field_validator("polygon")
     @classmethod
     def _poly(cls, v):
-        if len(v) < 3:
+        if v is not None and len(v) < 3:
             raise ValueError("polygon needs at least three [x, y] vertices")
         return v
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.polygon is None) == (self.file is None):
+            raise ValueError("give exactly one of polygon, file")
+        if self.polygon is not None:
+            if self.name is None:
+                raise ValueError("a structure polygon needs a name")
+            given = [k for k in ("layer", "name_field", "where") if getattr(self, k)]
+            if given:
+                raise ValueError(f"{', '.join(given)} go with file, not polygon")
+        return self
 
 
 class OutputSection(_Strict):
@@ -235,6 +264,8 @@ class OutputSection(_Strict):
 
     fields: bool = True
     plots: bool = True
+    #: also write the GIS files (GeoTIFF maps, debris.gpkg; see ``flotsim export --gis``)
+    gis: bool = False
 
 
 class DebrisModelSection(_Strict):
@@ -302,3 +333,5 @@ class CaseSchema(_Strict):
     output: OutputSection = OutputSection()
     debris_model: DebrisModelSection = DebrisModelSection()
     debris: list[DebrisSpec] = Field(default_factory=list)
+    roughness: list[RoughnessSpec] = Field(default_factory=list)
+    debris_source: list[DebrisSourceSpec] = Field(default_factory=list)

@@ -43,11 +43,19 @@ def rasterise_structures(grid: Grid, structures: list[Structure]) -> np.ndarray:
     labels = np.zeros((grid.ny, grid.nx), dtype=np.int32)
     if not structures:
         return labels
-    xx, yy = grid.centres()
-    points = np.column_stack([xx.ravel(), yy.ravel()])
     for k, s in enumerate(structures):
-        inside = Path(np.asarray(s.polygon, dtype=float)).contains_points(points)
-        labels.ravel()[inside] = k + 1
+        poly = np.asarray(s.polygon, dtype=float)
+        # only the cells of the polygon's bounding box can be inside it
+        i0, i1 = np.searchsorted(grid.x, [poly[:, 0].min(), poly[:, 0].max()])
+        j0, j1 = np.searchsorted(grid.y, [poly[:, 1].min(), poly[:, 1].max()])
+        i0, j0 = max(i0 - 1, 0), max(j0 - 1, 0)
+        i1, j1 = min(i1 + 1, grid.nx), min(j1 + 1, grid.ny)
+        if i1 <= i0 or j1 <= j0:
+            continue
+        xx, yy = np.meshgrid(grid.x[i0:i1], grid.y[j0:j1])
+        inside = Path(poly).contains_points(np.column_stack([xx.ravel(), yy.ravel()]))
+        block = labels[j0:j1, i0:i1]
+        block[inside.reshape(xx.shape)] = k + 1
     return labels
 
 
