@@ -146,6 +146,10 @@ def run(case: Case | str | Path, out: str | Path | None = None, *, overwrite: bo
         from flotsim.plotting import plot_run
 
         plot_run(out)
+    if spec.output.gis:
+        from flotsim.io.export import export_gis
+
+        export_gis(out)
     return RunResult(out=out, summary=summary)
 
 
@@ -165,7 +169,8 @@ def _outputs(case: Case, model: Any, out: Path) -> list:
     if spec.output.fields:
         interval = spec.time.output_interval or spec.time.end / 10.0
         outputs.append(FieldOutput(out / "fields.nc", model, interval, spec.name,
-                                   [s.model_dump() for s in spec.structures]))
+                                   [s.model_dump(exclude_none=True) for s in spec.structures],
+                                   crs=spec.grid.crs))
     if hasattr(model, "outputs"):
         outputs.extend(model.outputs(out, spec.time.gauge_interval))
     return outputs
@@ -195,6 +200,8 @@ def _summary(case: Case, sim: Simulation, flow: Any, initial_volume: float,
         "dimensions": 1 if flow.grid.one_dimensional else 2,
         "grid": {"nx": flow.grid.nx, "ny": flow.grid.ny, "cell_size": flow.grid.dx},
     }
+    if case.spec.grid.crs:
+        summary["crs"] = case.spec.grid.crs
     if hasattr(model, "summary"):
         summary.update(model.summary())
     return json.loads(json.dumps(summary, default=float))

@@ -158,3 +158,35 @@ def cmd_animate(args: argparse.Namespace) -> int:
         raise UserError(f"{args.run_dir}/fields.nc not found: animate needs the fields")
     print(animate(args.run_dir, out=args.out, fps=args.fps))
     return 0
+
+
+@registrar
+def _add_export(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("export", help="GIS files (GeoTIFF maps, debris.gpkg) or a ParaView "
+                       "series of a run folder",
+                       description="Make the GIS files (--gis: max_depth.tif, max_speed.tif, "
+                       "max_momentum_flux.tif, arrival_time.tif from maxima.nc; debris.gpkg "
+                       "from debris.csv and impacts.csv) or the ParaView time series (--vtk: "
+                       "vtk/flotsim.pvd) of an existing run folder. Needs flotsim[gis].")
+    p.add_argument("run_dir", type=Path)
+    p.add_argument("--gis", action="store_true", help="GeoTIFF maps and debris.gpkg")
+    p.add_argument("--vtk", action="store_true", help="ParaView .pvd series (RUN_DIR/vtk/)")
+    p.set_defaults(func=cmd_export)
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    """``flotsim export RUN_DIR --gis --vtk``."""
+    from flotsim.errors import UserError
+    from flotsim.io.export import export_gis, export_vtk
+
+    if not (args.gis or args.vtk):
+        raise UserError("export: give --gis, --vtk or both")
+    if args.gis:
+        written = export_gis(args.run_dir)
+        for path in written:
+            print(path)
+        if not (args.run_dir / "maxima.nc").exists():
+            print(f"note: {args.run_dir}/maxima.nc not found: no GeoTIFF maps")
+    if args.vtk:
+        print(export_vtk(args.run_dir))
+    return 0

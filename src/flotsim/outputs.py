@@ -75,7 +75,7 @@ class FieldOutput:
     """``fields.nc``: depth, level, u, v (and body states) at the output interval."""
 
     def __init__(self, path: Path, model: Any, interval: float, title: str,
-                 structures: list[dict] | None = None):
+                 structures: list[dict] | None = None, crs: str | None = None):
         self.interval = interval
         flow = flow_of(model)
         grid = flow.grid
@@ -88,9 +88,15 @@ class FieldOutput:
             attrs["flume_width"] = grid.dy
         bodies = getattr(model, "body_names", None)
         static = model.body_static() if bodies else None
+        mapping = None
+        if crs:  # a CRS is only resolved with the GIS extra installed
+            from flotsim.io.gis import grid_mapping_attrs
+
+            mapping = grid_mapping_attrs(crs)
         self._writer = FieldWriter(path, grid.x, None if self._1d else grid.y,
                                    bed=self._squeeze(flow.bed), attrs=attrs,
-                                   bodies=bodies or None, body_static=static)
+                                   bodies=bodies or None, body_static=static,
+                                   grid_mapping=mapping)
 
     def _squeeze(self, a: np.ndarray) -> np.ndarray:
         return a[0] if self._1d else a

@@ -36,7 +36,8 @@ _BODY_KEYS = ("shape", "length", "radius", "thickness", "width", "height", "dens
 def needs_expansion(spec: CaseSchema) -> bool:
     """True when the case uses a key that this module resolves."""
     return bool(spec.grid.crs or (spec.bed.file and spec.grid.y is not None)
-                or spec.debris_source or any(s.file for s in spec.structures))
+                or spec.debris_source or any(s.file for s in spec.structures)
+                or spec.output.gis)
 
 
 def expand_sources(spec: CaseSchema, base_dir: Path, source: str) -> CaseSchema:
@@ -52,6 +53,13 @@ def expand_sources(spec: CaseSchema, base_dir: Path, source: str) -> CaseSchema:
     from flotsim.io import gis
 
     crs = _resolve_crs(spec, base_dir, source)
+    if spec.output.gis:
+        if crs is None:
+            raise CaseError(f"{source}: output.gis: GIS files need the case's coordinate "
+                            "system: give [grid] crs or a georeferenced bed.file",
+                            key="output.gis")
+        for module in ("rasterio", "geopandas", "pyogrio"):
+            gis.require(module, "output.gis", source)
     grid_spec = spec.grid
     if crs is not None:
         grid_spec = spec.grid.model_copy(update={"crs": gis.crs_text(crs)})
@@ -241,6 +249,7 @@ def _generated_bodies(src, key: str, rng: np.random.Generator, grid: Grid,
     """``count`` bodies at random positions inside the area, none overlapping another (by
     ``spacing``), a structure or an existing body."""
     import shapely
+    import shapely.affinity
 
     area = _area(src, key, grid, structures, crs, base_dir, source)
     if area.is_empty or area.area <= 0.0:
@@ -263,11 +272,15 @@ def _generated_bodies(src, key: str, rng: np.random.Generator, grid: Grid,
                             f"{', '.join(_DIM_KEYS[src.shape])}: missing {', '.join(missing)}",
                             key=key)
         heading = np.radians(values["heading"])
+        foot0 = _footprint(src.shape, dims, 0.0, 0.0, heading)
+        grown0 = foot0.buffer(gap) if gap > 0 else foot0
         for _ in range(ATTEMPTS_PER_BODY):
             x, y = rng.uniform(x0, x1), rng.uniform(y0, y1)
-            foot = _footprint(src.shape, dims, x, y, heading)
-            grown = foot.buffer(gap) if gap > 0 else foot
-            if not area.contains(foot) or _hits(grown, boxes, placed):
+            foot = shapely.affinity.translate(foot0, x, y)
+            if not area.contains(foot):
+                continue
+            grown = shapely.affinity.translate(grown0, x, y) if gap > 0 else foot
+            if _hits(grown, boxes, placed):
                 continue
             placed.append(grown)
             boxes.append(grown.bounds)

@@ -39,7 +39,7 @@ import numpy as np
 
 from flotsim.errors import UserError
 
-__all__ = ["FieldWriter", "BODY_VARIABLE_ATTRS", "FIELD_VARIABLE_ATTRS"]
+__all__ = ["FieldWriter", "BODY_VARIABLE_ATTRS", "FIELD_VARIABLE_ATTRS", "write_grid_mapping"]
 
 #: CF attributes of the gridded variables.
 FIELD_VARIABLE_ATTRS: dict[str, dict[str, str]] = {
@@ -117,6 +117,10 @@ class FieldWriter:
         strings, the rest as float64 (``length``, ``width``: plan-view footprint (m)).
     complevel : int, default 1
         zlib compression level of the time-dependent variables (0 for none).
+    grid_mapping : dict, optional
+        CF grid-mapping attributes of the case's CRS
+        (:func:`flotsim.io.gis.grid_mapping_attrs`): written as the variable ``crs`` that
+        every gridded variable names in its ``grid_mapping`` attribute.
 
     Examples
     --------
@@ -135,6 +139,7 @@ class FieldWriter:
         bodies: Sequence[str] | None = None,
         body_static: Mapping[str, np.ndarray] | None = None,
         complevel: int = 1,
+        grid_mapping: Mapping[str, Any] | None = None,
     ):
         self.path = Path(path)
         self._x = np.asarray(x, dtype=np.float64)
@@ -150,6 +155,8 @@ class FieldWriter:
             self._write_coordinates()
             self._write_bed(bed)
             self._create_fields()
+            if grid_mapping and self._y is not None:
+                write_grid_mapping(self._ds, grid_mapping, ("bed", "depth", "level", "u", "v"))
             if self._bodies is not None:
                 self._write_body_static(body_static or {})
             elif body_static:
@@ -321,6 +328,28 @@ class FieldWriter:
         tb: TracebackType | None,
     ) -> None:
         self.close()
+
+
+def write_grid_mapping(ds: netCDF4.Dataset, attrs: Mapping[str, Any],
+                       variables: Sequence[str]) -> None:
+    """Add the CF grid-mapping variable ``crs`` (no dimensions) to an open dataset and name
+    it in the ``grid_mapping`` attribute of ``variables``, so that QGIS, GDAL and
+    xarray/rioxarray place the ``(y, x)`` fields.
+
+    Parameters
+    ----------
+    ds : netCDF4.Dataset
+        Open for writing (``fields.nc``, ``maxima.nc``).
+    attrs : dict
+        The CRS's CF attributes, from :func:`flotsim.io.gis.grid_mapping_attrs`.
+    variables : sequence of str
+        Variables on ``(..., y, x)`` that get ``grid_mapping = "crs"``.
+    """
+    var = ds.variables["crs"] if "crs" in ds.variables else ds.createVariable("crs", "i4")
+    var.setncatts({k: _attr_value(v) for k, v in attrs.items()})
+    for name in variables:
+        if name in ds.variables:
+            ds[name].setncattr("grid_mapping", "crs")
 
 
 def _attr_value(value: Any) -> Any:

@@ -15,6 +15,7 @@ Behaviour of :func:`prepare_output_dir`:
 from __future__ import annotations
 
 import fnmatch
+import shutil
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -35,7 +36,15 @@ FLOTSIM_OUTPUTS: tuple[str, ...] = (
     "*.png",
     "*.gif",
     "*.mp4",
+    # GIS files (flotsim.io.export)
+    "max_depth.tif",
+    "max_speed.tif",
+    "max_momentum_flux.tif",
+    "arrival_time.tif",
+    "debris.gpkg",
 )
+#: sub-folders a run may write (``flotsim export --vtk``), with the only files they may hold
+FLOTSIM_OUTPUT_DIRS: dict[str, tuple[str, ...]] = {"vtk": ("*.pvd", "*.vtm", "*.vts", "*.vtp")}
 
 
 def prepare_output_dir(
@@ -93,7 +102,10 @@ def prepare_output_dir(
         )
     for entry in ours:
         try:
-            entry.unlink()
+            if entry.is_dir():
+                shutil.rmtree(entry)
+            else:
+                entry.unlink()
         except OSError as exc:
             raise UserError(f"cannot remove old output {entry}: {exc.strerror}") from None
     return path
@@ -102,5 +114,9 @@ def prepare_output_dir(
 def _is_output(entry: Path, patterns: Iterable[str]) -> bool:
     """Whether ``entry`` is a file (or link) whose name matches a flotsim output pattern."""
     if entry.is_dir() and not entry.is_symlink():
-        return False
+        allowed = FLOTSIM_OUTPUT_DIRS.get(entry.name)
+        if allowed is None:
+            return False
+        files = [f for f in entry.rglob("*") if not f.is_dir() or f.is_symlink()]
+        return all(any(fnmatch.fnmatchcase(f.name, p) for p in allowed) for f in files)
     return any(fnmatch.fnmatchcase(entry.name, p) for p in patterns)
