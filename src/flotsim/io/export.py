@@ -290,16 +290,24 @@ def _body_meshes(pv, bodies: dict | None, frame, x, y, level):
 
 def _body_mesh(pv, shape: str, length: float, width: float, height: float, x: float,
                y: float, bottom: float, heading: float):
-    """A closed surface mesh of one body; ``heading`` in rad anticlockwise from +x."""
-    centre = (x, y, bottom + 0.5 * height)
+    """A closed surface mesh of one body; ``heading`` in rad anticlockwise from +x.
+
+    Made around the origin, then moved in double precision (pyvista's primitives are single
+    precision, which would put a body in UTM coordinates centimetres off)."""
+    # unit shapes (coordinates +-0.5, exact in single precision), scaled in double
     if shape == "cylinder":  # a log: horizontal axis along the heading
-        return pv.Cylinder(center=centre, direction=(np.cos(heading), np.sin(heading), 0.0),
-                           radius=0.5 * width, height=length, resolution=24)
-    if shape == "disc":
-        return pv.Cylinder(center=centre, direction=(0.0, 0.0, 1.0), radius=0.5 * length,
-                           height=height, resolution=24)
-    box = pv.Cube(center=centre, x_length=length, y_length=width, z_length=height)
-    return box.rotate_z(np.degrees(heading), point=centre)
+        mesh = pv.Cylinder(center=(0.0, 0.0, 0.0), direction=(1.0, 0.0, 0.0), radius=0.5,
+                           height=1.0, resolution=24)
+    elif shape == "disc":
+        mesh = pv.Cylinder(center=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), radius=0.5,
+                           height=1.0, resolution=24)
+    else:
+        mesh = pv.Cube(center=(0.0, 0.0, 0.0), x_length=1.0, y_length=1.0, z_length=1.0)
+    p = mesh.points.astype(np.float64) * np.array([length, width, height])
+    c, s = np.cos(heading), np.sin(heading)
+    mesh.points = np.column_stack([x + c * p[:, 0] - s * p[:, 1], y + s * p[:, 0] + c * p[:, 1],
+                                   bottom + 0.5 * height + p[:, 2]])
+    return mesh
 
 
 def _write_pvd(path: Path, entries: list[tuple[float, str]]) -> None:
