@@ -290,8 +290,8 @@ def _generated_bodies(src, key: str, rng: np.random.Generator, grid: Grid,
         else:
             cover = sum(g.area for g in placed[len(placed) - len(out):])
             raise CaseError(
-                f"{source}: {key}: could place only {len(out)} of the {src.count} bodies of "
-                f"source {src.name!r} without overlap in its area ({area.area:.4g} m², of "
+                f"{source}: {key}.count: could place only {len(out)} of the {src.count} bodies "
+                f"of source {src.name!r} without overlap in its area ({area.area:.4g} m², of "
                 f"which the {len(out)} placed cover {cover:.4g} m²): enlarge the area or "
                 "lower count (or spacing)", key=f"{key}.count")
     return out

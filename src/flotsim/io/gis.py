@@ -295,6 +295,9 @@ def keyhole_ring(polygon) -> list[tuple[float, float]]:
     """One closed ring (first vertex not repeated) of a shapely polygon with holes: each hole
     is joined to the ring by a zero-width cut from its nearest vertex, so a point-in-polygon
     test of the ring (even-odd or non-zero) is the test of the polygon with its holes."""
+    from shapely.geometry.polygon import orient
+
+    polygon = orient(polygon, 1.0)  # exterior anticlockwise, holes clockwise
     ring = [tuple(p) for p in np.asarray(polygon.exterior.coords)[:-1]]
     for hole in polygon.interiors:
         pts = np.asarray(hole.coords)[:-1]
