@@ -83,7 +83,7 @@ def _roughness_mask(case: Case, k: int, r, grid: Grid) -> np.ndarray:
     from flotsim.case.sources import resolve_path
     from flotsim.io import gis
 
-    key = f"roughness[{k}].file"
+    key = f"roughness[{k}]"
     crs = gis.parse_crs(case.spec.grid.crs, "grid.crs", case.source) if case.spec.grid.crs \
         else None
     frame = gis.read_layer(resolve_path(case.base_dir, r.file), r.layer, r.where, crs,

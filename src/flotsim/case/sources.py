@@ -115,7 +115,7 @@ def _layer_structures(st: StructureSpec, k: int, grid: Grid, crs, base_dir: Path
 
     key = f"structures[{k}]"
     path = resolve_path(base_dir, st.file)
-    frame = gis.read_layer(path, st.layer, st.where, crs, "polygon", f"{key}.file", source)
+    frame = gis.read_layer(path, st.layer, st.where, crs, "polygon", key, source)
     if st.name_field is not None and st.name_field not in frame.columns:
         raise CaseError(f"{source}: {key}.name_field: {path} has no attribute "
                         f"{st.name_field!r} (it has {', '.join(map(str, frame.columns))})",
@@ -181,7 +181,7 @@ def _point_bodies(src, key: str, rng: np.random.Generator, crs, base_dir: Path,
     from flotsim.io import gis
 
     path = resolve_path(base_dir, src.file)
-    frame = gis.read_layer(path, src.layer, src.where, crs, "point", f"{key}.file", source)
+    frame = gis.read_layer(path, src.layer, src.where, crs, "point", key, source)
     frame = frame.explode(index_parts=False)
     out = []
     for n, (_, row) in enumerate(frame.iterrows(), start=1):
@@ -216,8 +216,7 @@ def _area(src, key: str, grid: Grid, structures: list[StructureSpec], crs, base_
             area = shapely.make_valid(area)
     else:
         path = resolve_path(base_dir, src.file)
-        frame = gis.read_layer(path, src.layer, src.where, crs, "polygon", f"{key}.file",
-                               source)
+        frame = gis.read_layer(path, src.layer, src.where, crs, "polygon", key, source)
         area = shapely.union_all(frame.geometry.values)
     area = area.intersection(box(grid.x0, grid.y0, grid.x1, grid.y1))
     if structures:

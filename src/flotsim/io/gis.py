@@ -244,13 +244,16 @@ def read_layer(path: Path, layer: str | None, where: str | None, crs, kind: str,
     kind : str
         ``polygon`` or ``point``: the geometry type every feature must have.
     key, source : str
-        The case key and file, for messages.
+        The case section (``structures[0]``; messages name ``<key>.file``, ``.layer``,
+        ``.where``) and the case file.
 
     Raises
     ------
     CaseError
         Missing file or layer, bad ``where``, no CRS, wrong geometry type, no feature.
     """
+    section = key
+    key = f"{section}.file"
     gpd = require("geopandas", key, source)
     pyogrio = require("pyogrio", key, source)
     if not Path(path).exists():
@@ -260,13 +263,12 @@ def read_layer(path: Path, layer: str | None, where: str | None, crs, kind: str,
     except Exception as exc:  # noqa: BLE001 - any driver error is the user's file
         _fail(source, key, f"cannot read vector file {path}: {exc}")
     if layer is not None and layer not in layers:
-        _fail(source, f"{key}.layer" if not key.endswith("layer") else key,
-              f"layer {layer!r} is not in {path} (layers: {', '.join(layers)})")
+        _fail(source, f"{section}.layer", f"layer {layer!r} is not in {path} (layers: {', '.join(layers)})")
     try:
         frame = gpd.read_file(path, layer=layer, where=where or None, engine="pyogrio")
     except Exception as exc:  # noqa: BLE001
         what = f" with where = {where!r}" if where else ""
-        _fail(source, f"{key}.where" if where else key,
+        _fail(source, f"{section}.where" if where else key,
               f"cannot read {path}{what}: {exc}")
     if frame.crs is None:
         _fail(source, key, f"vector file {path} has no CRS: give it one (a .prj, or the "
@@ -283,7 +285,15 @@ def read_layer(path: Path, layer: str | None, where: str | None, crs, kind: str,
     if bad.any():
         _fail(source, key, f"{path} holds {frame.geometry.geom_type[bad].iloc[0]} "
               f"geometries, but this key needs {kind}s ({' or '.join(allowed)})")
-    return frame.to_crs(crs)
+    try:
+        out = frame.to_crs(crs)
+        finite = bool(np.all(np.isfinite(out.total_bounds)))
+    except Exception:  # noqa: BLE001 - PROJ/GEOS errors of coordinates out of range
+        finite = False
+    if not finite:
+        _fail(source, key, f"cannot reproject {path} from {crs_text(frame.crs)} to the case's "
+              f"{crs_text(crs)}: are its coordinates really in {crs_text(frame.crs)}?")
+    return out
 
 
 def polygon_parts(geometry) -> list:
