@@ -44,8 +44,9 @@ def _run(model: ShallowWaterModel, kernel, n_blocks: int, steps: int) -> float:
         dt = model.max_time_step(0.45)
         kernel(model._eta, model._qx, model._qy, model._z, model._kind, model._source_x,
                model._source_y, dt, g.dx, g.dy, p.gravity, p.dry_depth, model._limiter,
-               model._manning, model._n_uniform, model._riemann, p.eddy_viscosity, True, ws.wall_x, ws.wall_y,
-               n_blocks, edges, ws.row_lo, ws.row_hi, ws.row_special, stats)
+               model._manning, model._n_uniform, model._riemann, p.eddy_viscosity, True,
+               ws.wall_x, ws.wall_y, n_blocks, edges, ws.row_lo, ws.row_hi, ws.row_special,
+               stats)
         assert stats[:, 4].sum() == 0
         model._speed_ratio = float(stats[:, 0].max())
         out += float(stats[:, 2].sum()) * dt

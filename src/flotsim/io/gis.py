@@ -263,7 +263,8 @@ def read_layer(path: Path, layer: str | None, where: str | None, crs, kind: str,
     except Exception as exc:  # noqa: BLE001 - any driver error is the user's file
         _fail(source, key, f"cannot read vector file {path}: {exc}")
     if layer is not None and layer not in layers:
-        _fail(source, f"{section}.layer", f"layer {layer!r} is not in {path} (layers: {', '.join(layers)})")
+        _fail(source, f"{section}.layer",
+              f"layer {layer!r} is not in {path} (layers: {', '.join(layers)})")
     try:
         frame = gpd.read_file(path, layer=layer, where=where or None, engine="pyogrio")
     except Exception as exc:  # noqa: BLE001

@@ -333,8 +333,8 @@ class ShallowWaterModel:
         self._kernels[0](self._eta, self._qx, self._qy, self._z, self._kind, self._source_x,
                          self._source_y, dt, g.dx, g.dy, p.gravity, p.dry_depth, self._limiter,
                          self._manning, self._n_uniform, self._riemann, p.eddy_viscosity,
-                         two_d, ws.wall_x, ws.wall_y, ws.block_stats.shape[0], ws.edges, ws.row_lo, ws.row_hi,
-                         ws.row_special, ws.block_stats)
+                         two_d, ws.wall_x, ws.wall_y, ws.block_stats.shape[0], ws.edges,
+                         ws.row_lo, ws.row_hi, ws.row_special, ws.block_stats)
         return ws.block_stats
 
     # ------------------------------------------------------------------ forces
