@@ -22,9 +22,10 @@ from flotsim.case.schema import CaseSchema, DebrisSpec, StructureSpec
 from flotsim.errors import CaseError
 from flotsim.grid import Grid
 
-#: footprints of touching buildings are grown by this fraction of a cell, so that a cell
-#: centre on a shared wall is inside one of them and the flow finds no gap between them
-TOUCH_MARGIN = 1e-6
+#: footprints from layers are grown by this fraction of a cell, so that a cell centre on a
+#: wall two buildings share, or in a digitising sliver between them (up to twice this), is
+#: inside one of them: the flow finds no gap between touching buildings
+TOUCH_MARGIN = 0.01
 #: random positions tried for each generated body before giving up
 ATTEMPTS_PER_BODY = 5000
 _DIM_KEYS = {"disc": ("radius", "thickness"), "cylinder": ("length", "radius"),
