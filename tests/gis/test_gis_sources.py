@@ -142,7 +142,8 @@ where = "name IN ('block', 'courtyard')"
     spec = _case(folder, text).spec
     assert [s.name for s in spec.structures] == ["buildings-1", "buildings-2"]
     court = Polygon(spec.structures[1].polygon)
-    # the hole survives as a zero-width cut: the ring's area is the polygon's
-    assert court.area == pytest.approx(30 * 30 - 14 * 14, rel=1e-4)
+    # the hole survives as a zero-width cut: the ring's area is the polygon's, grown by
+    # 1 % of a cell (2 cm) on every wall
+    assert court.area == pytest.approx(30.04**2 - 13.96**2, rel=1e-9)
     labels = flotsim.build_model(flotsim.load_case(folder / "case.toml")).labels
     assert (labels == 2).sum() == pytest.approx((30 * 30 - 14 * 14) / 4.0, rel=0.1)
