@@ -1,5 +1,5 @@
 """The README's "from GIS data" picture: the synthetic site of ``tests/gis/site.py`` run for
-30 s, its maximum depth and the debris tracks.
+60 s, its maximum depth and the debris tracks.
 
 Run from the repository root: ``python docs/make_gis_figure.py [OUT_DIR]``.  The maximum
 depth is the maximum over the 1 s records of ``fields.nc`` (``maxima.nc``, tracked at every
@@ -27,8 +27,8 @@ from flotsim.cli import main  # noqa: E402
 
 def figure(out_dir: Path) -> Path:
     out_dir.mkdir(parents=True, exist_ok=True)
-    case = site.build(out_dir, end=30.0, extra="gis = true")
-    text = case.read_text().replace("output_interval = 10.0", "output_interval = 1.0")
+    case = site.build(out_dir, end=60.0, extra="gis = true")
+    text = case.read_text().replace("output_interval = 20.0", "output_interval = 1.0")
     case.write_text(text)
     run = out_dir / "run"
     assert main(["run", str(case), "--out", str(run), "--overwrite", "--quiet",
@@ -52,7 +52,7 @@ def figure(out_dir: Path) -> Path:
     ax.set_ylim(0, 160)
     ax.set_xlabel(f"easting - {site.X0:.0f} m (EPSG:32610)")
     ax.set_ylabel(f"northing - {site.Y0:.0f} m")
-    ax.set_title("GIS site: maximum depth over 30 s (from fields.nc, 1 s records), "
+    ax.set_title("GIS site: maximum depth over 60 s (from fields.nc, 1 s records), "
                  "buildings and 203 debris tracks", fontsize=9)
     path = Path(__file__).parent / "images" / "gis-site.png"
     fig.savefig(path, dpi=110, bbox_inches="tight")
