@@ -180,15 +180,36 @@ def read_raster(path: Path, grid: Grid, crs, resampling: str, key: str,
                 dst_crs = src = src_crs or RioCRS.from_epsg(3857)
             else:
                 src, dst_crs = src_crs, RioCRS.from_wkt(crs.to_wkt())
-            band = ds.read(1, masked=True).astype(np.float64).filled(np.nan)
             out = np.full((grid.ny, grid.nx), np.nan)
-            reproject(band, out, src_transform=ds.transform, src_crs=src, src_nodata=np.nan,
-                      dst_transform=dst_transform, dst_crs=dst_crs, dst_nodata=np.nan,
-                      resampling=getattr(Resampling, resampling))
+            win = _domain_window(ds, grid, src, dst_crs, same_crs)
+            if win is not None:  # read only the part of the raster around the domain
+                band = ds.read(1, window=win, masked=True).astype(np.float64).filled(np.nan)
+                reproject(band, out, src_transform=ds.window_transform(win), src_crs=src,
+                          src_nodata=np.nan, dst_transform=dst_transform, dst_crs=dst_crs,
+                          dst_nodata=np.nan, resampling=getattr(Resampling, resampling))
         out = out[::-1].copy()
         if np.isnan(out).any():
             _coverage_error(ds, out, grid, crs, same_crs, path, key, source)
     return out
+
+
+def _domain_window(ds, grid: Grid, src_crs, dst_crs, same_crs: bool, pad: int = 3):
+    """The raster window (rasterio) over the domain, ``pad`` cells wider; None when the
+    raster does not reach the domain at all."""
+    from rasterio.errors import WindowError
+    from rasterio.warp import transform_bounds
+    from rasterio.windows import Window, from_bounds
+
+    bounds = (grid.x0, grid.y0, grid.x1, grid.y1)
+    if not same_crs:
+        bounds = transform_bounds(dst_crs, src_crs, *bounds, densify_pts=21)
+    try:
+        win = from_bounds(*bounds, transform=ds.transform)
+        win = Window(win.col_off - pad, win.row_off - pad, win.width + 2 * pad,
+                     win.height + 2 * pad).round_offsets(op="floor").round_lengths(op="ceil")
+        return win.intersection(Window(0, 0, ds.width, ds.height))
+    except WindowError:
+        return None
 
 
 def _same_crs(rio_crs, crs) -> bool:
