@@ -20,9 +20,8 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from tests.gis import site  # noqa: E402
-
 from flotsim.cli import main  # noqa: E402
+from tests.gis import site  # noqa: E402
 
 
 def figure(out_dir: Path) -> Path:

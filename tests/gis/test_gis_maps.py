@@ -62,3 +62,21 @@ def test_export_of_a_run_without_crs_is_an_error(tmp_path, capsys):
     assert main(["export", str(tmp_path), "--gis"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error:") and "[grid] crs" in err[0]
+
+
+def test_overwrite_removes_the_vtk_folder_only_when_it_holds_vtk_files(tmp_path):
+    from flotsim.errors import UserError
+    from flotsim.io.outdir import prepare_output_dir
+
+    (tmp_path / "fields.nc").write_text("")
+    (tmp_path / "max_depth.tif").write_text("")
+    (tmp_path / "vtk" / "t0000").mkdir(parents=True)
+    (tmp_path / "vtk" / "flotsim.pvd").write_text("")
+    (tmp_path / "vtk" / "t0000" / "t0000_0.vts").write_text("")
+    (tmp_path / "vtk" / "notes.txt").write_text("mine")
+    with pytest.raises(UserError, match="vtk/"):
+        prepare_output_dir(tmp_path, overwrite=True)
+    assert (tmp_path / "vtk" / "notes.txt").exists() and (tmp_path / "fields.nc").exists()
+    (tmp_path / "vtk" / "notes.txt").unlink()
+    prepare_output_dir(tmp_path, overwrite=True)
+    assert not any(tmp_path.iterdir())
