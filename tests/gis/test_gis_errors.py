@@ -13,7 +13,8 @@ gpd = pytest.importorskip("geopandas")
 from flotsim.cli import main  # noqa: E402
 from tests.gis import site  # noqa: E402
 
-pytestmark = pytest.mark.filterwarnings("ignore::PendingDeprecationWarning")
+pytestmark = [pytest.mark.filterwarnings("ignore::PendingDeprecationWarning"),
+              pytest.mark.filterwarnings("ignore:'crs' was not provided:UserWarning")]
 
 
 @pytest.fixture(scope="module")
