@@ -132,3 +132,29 @@ def test_per_cell_n_equal_everywhere_matches_the_uniform_kernel():
     for a, b in zip(*runs, strict=True):
         assert np.max(np.abs(a - b)) < 1e-12
     assert np.max(runs[0][1]) > 0.1  # the flow moved
+
+
+def test_roughness_polygons_later_entries_win():
+    """``[[roughness]] polygon`` (no GIS library needed) over the base n."""
+    from flotsim.case.build import build_grid, build_manning
+    from flotsim.case.load import loads
+
+    case = loads("""[time]
+end = 1.0
+[grid]
+x = [0.0, 10.0]
+y = [0.0, 4.0]
+cell_size = 1.0
+[physics]
+manning = 0.02
+[[roughness]]
+polygon = [[0.0, 0.0], [6.0, 0.0], [6.0, 4.0], [0.0, 4.0]]
+manning = 0.05
+[[roughness]]
+polygon = [[4.0, 0.0], [10.0, 0.0], [10.0, 2.0], [4.0, 2.0]]
+manning = 0.1
+""")
+    n = build_manning(case, build_grid(case))
+    assert n.shape == (4, 10)
+    assert np.all(n[:, :4] == 0.05) and np.all(n[2:, 4:6] == 0.05)
+    assert np.all(n[:2, 4:] == 0.1) and np.all(n[2:, 6:] == 0.02)

@@ -15,6 +15,8 @@ from flotsim.errors import CaseError  # noqa: E402
 from flotsim.grid import Grid  # noqa: E402
 from flotsim.io.gis import read_raster  # noqa: E402
 
+pytestmark = pytest.mark.filterwarnings("ignore::PendingDeprecationWarning")  # rasterio's
+
 UTM = pyproj.CRS.from_epsg(32610)
 X0, Y0 = 500_000.0, 4_100_000.0
 

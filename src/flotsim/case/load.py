@@ -124,7 +124,8 @@ def _item_name(data: dict | None, loc: tuple) -> str | None:
     if not isinstance(data, dict) or len(loc) < 2 or not isinstance(loc[1], int):
         return None
     items = data.get(loc[0])
-    if loc[0] not in ("debris", "gauges", "structures") or not isinstance(items, list):
+    if loc[0] not in ("debris", "gauges", "structures", "debris_source") or not isinstance(
+            items, list):
         return None
     if 0 <= loc[1] < len(items) and isinstance(items[loc[1]], dict):
         name = items[loc[1]].get("name")
@@ -147,7 +148,8 @@ def _case_error(exc: ValidationError, source: str, text: str | None,
     where = f" (line {line})" if line else ""
     more = f" (+{len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
     name = _item_name(data, loc)
-    kind = {"debris": "body", "gauges": "gauge", "structures": "structure"}.get(loc[0], "")
+    kind = {"debris": "body", "gauges": "gauge", "structures": "structure",
+            "debris_source": "source"}.get(loc[0], "")
     who = f"{kind} {name!r}: " if name else ""
     return CaseError(f"{source}: {key}: {who}{msg}{where}{more}", key=key)
 
