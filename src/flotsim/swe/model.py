@@ -156,10 +156,11 @@ class ShallowWaterModel:
     def _manning_cells(self, manning: float | np.ndarray) -> tuple[np.ndarray, float]:
         """The kernel's Manning arguments (see :func:`flotsim.swe.step.step`).
 
-        Returns ``(n per cell, n_uniform)``: for a uniform n (a scalar, or an array with one
-        value) a (1, 1) placeholder that the kernel does not read and that value; otherwise n
-        (s/m^(1/3)) on the padded grid, shape (ny+2, nx+2), ghosts copying the edge cells,
-        and -1.
+        Returns ``(n per cell, n_uniform)``: n (s/m^(1/3)) on the padded grid, shape
+        (ny+2, nx+2), ghosts copying the edge cells; and the value of a uniform n (a scalar,
+        or an array with one value), else -1.  The array is full-size also for a uniform n:
+        the constant-n loops do not read it, but a small placeholder changes how LLVM
+        vectorises them (its run-time overlap checks), and with it the last bits of results.
         """
         ny, nx = self.grid.ny, self.grid.nx
         n = np.asarray(manning, dtype=float)
@@ -167,9 +168,8 @@ class ShallowWaterModel:
             raise ValueError(f"manning has shape {n.shape}, expected {(ny, nx)} or a scalar")
         if not np.all(np.isfinite(n) & (n >= 0.0)):
             raise ValueError("manning must be finite and >= 0 in every cell")
-        if np.all(n == n.flat[0]):
-            return np.zeros((1, 1)), float(n.flat[0])
-        return np.pad(n, 1, mode="edge"), -1.0
+        cells = np.pad(np.broadcast_to(n, (ny, nx)), 1, mode="edge").astype(np.float64)
+        return cells, (float(n.flat[0]) if np.all(n == n.flat[0]) else -1.0)
 
     def _build_kinds(self) -> np.ndarray:
         kind = np.full(self._z.shape, kernels.SOLID, dtype=np.int8)

@@ -811,8 +811,8 @@ def step(eta, qx, qy, z, kind, source_x, source_y, dt, dx, dy, g, h_dry, limiter
     limiter, tangential : int
         Slope limiter code and Riemann solver code (:mod:`flotsim.swe.kernels`).
     manning : (ny+2, nx+2) float64
-        Manning n of each cell (s/m^(1/3)) when it varies (only fluid cells use it); not read
-        when ``n_uniform >= 0`` (a (1, 1) placeholder will do).
+        Manning n of each cell (s/m^(1/3)) (only fluid cells use it; read only when
+        ``n_uniform < 0``).
     n_uniform : float
         The n of every cell when it is uniform (0: the friction passes are skipped), -1 when
         it varies from cell to cell.
