@@ -109,6 +109,9 @@ def from_dict(data: dict, base_dir: Path | str = ".", source: str = "<dict>",
         raise _case_error(exc, source, text, data) from None
     if text is None:
         text = _to_toml(spec.model_dump(exclude_none=True))
+    from flotsim.case.sources import expand_sources
+
+    spec = expand_sources(spec, Path(base_dir), source)
     case = Case(spec=spec, base_dir=Path(base_dir), source=source, text=text)
     from flotsim.case.checks import check_case
 
@@ -121,7 +124,8 @@ def _item_name(data: dict | None, loc: tuple) -> str | None:
     if not isinstance(data, dict) or len(loc) < 2 or not isinstance(loc[1], int):
         return None
     items = data.get(loc[0])
-    if loc[0] not in ("debris", "gauges", "structures") or not isinstance(items, list):
+    if loc[0] not in ("debris", "gauges", "structures", "debris_source") or not isinstance(
+            items, list):
         return None
     if 0 <= loc[1] < len(items) and isinstance(items[loc[1]], dict):
         name = items[loc[1]].get("name")
@@ -185,7 +189,8 @@ def _case_error(exc: ValidationError, source: str, text: str | None,
     where = f" (line {line})" if line else ""
     more = f" (+{n_more} more)" if n_more else ""
     name = _item_name(data, loc)
-    kind = {"debris": "body", "gauges": "gauge", "structures": "structure"}.get(loc[0], "")
+    kind = {"debris": "body", "gauges": "gauge", "structures": "structure",
+            "debris_source": "source"}.get(loc[0], "")
     who = f"{kind} {name!r}: " if name else ""
     return CaseError(f"{source}: {key}: {who}{msg}{where}{more}", key=key)
 
