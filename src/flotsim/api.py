@@ -277,7 +277,7 @@ def _observers(case: Case, model: Any, out: Path) -> list:
     if not spec.output.maxima:
         return []
     return [MaximaOutput(out / "maxima.nc", model, spec.output.arrival_depth, spec.name,
-                         [s.model_dump() for s in spec.structures])]
+                         [s.model_dump() for s in spec.structures], crs=spec.grid.crs)]
 
 
 def _summary(case: Case, sim: Simulation, flow: Any, initial_volume: float,

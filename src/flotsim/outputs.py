@@ -120,7 +120,7 @@ class MaximaOutput:
     """
 
     def __init__(self, path: Path, model: Any, arrival_depth: float, title: str,
-                 structures: list[dict] | None = None):
+                 structures: list[dict] | None = None, crs: str | None = None):
         from flotsim.swe.maxima import MaximaTracker
 
         self.path = Path(path)
@@ -132,6 +132,11 @@ class MaximaOutput:
             self._attrs["structures_json"] = json.dumps(structures)
         if flow.grid.one_dimensional:
             self._attrs["flume_width"] = flow.grid.dy
+        self._grid_mapping = None
+        if crs:  # a CRS is only resolved with the GIS extra installed
+            from flotsim.io.gis import grid_mapping_attrs
+
+            self._grid_mapping = grid_mapping_attrs(crs)
         self._closed = False
 
     def after_step(self, model: Any) -> None:
@@ -158,5 +163,6 @@ class MaximaOutput:
         if one_d:
             fields = {k: v[0] for k, v in fields.items()}
         write_maxima(self.path, flow.grid.x, None if one_d else flow.grid.y,
-                     flow.bed[0] if one_d else flow.bed, fields, self._attrs)
+                     flow.bed[0] if one_d else flow.bed, fields, self._attrs,
+                     grid_mapping=self._grid_mapping)
         self._closed = True

@@ -6,8 +6,10 @@ key (``grid.cell_size``, ``gauges[2].x``) and, where it can be found, the line.
 
 from __future__ import annotations
 
+import difflib
 import re
 import tomllib
+import typing
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -170,14 +172,52 @@ _UNION_MESSAGES = {
 _TABLE_MESSAGES = {"model_type", "model_attributes_type"}
 
 
+def _models_in(annotation: Any) -> list[type]:
+    """The pydantic model classes an annotation can hold (through lists, unions, Annotated)."""
+    from pydantic import BaseModel
+
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    out: list[type] = []
+    for arg in typing.get_args(annotation):
+        out.extend(_models_in(arg))
+    return out
+
+
+def _allowed_keys(loc: tuple) -> list[str]:
+    """The keys the schema accepts in the table at ``loc`` (a cleaned error location)."""
+    from flotsim.case.schema import CaseSchema
+
+    models: list[type] = [CaseSchema]
+    for part in loc:
+        if not isinstance(part, str):
+            continue  # a list index: the same models
+        nxt: list[type] = []
+        for model in models:
+            field = model.model_fields.get(part)
+            if field is not None:
+                nxt.extend(_models_in(field.annotation))
+        models = nxt
+    return sorted({name for model in models for name in model.model_fields})
+
+
+def _unknown_key_message(loc: tuple) -> str:
+    """"unknown key", with the closest accepted key when one is close (difflib)."""
+    close = difflib.get_close_matches(str(loc[-1]), _allowed_keys(loc[:-1]), n=1, cutoff=0.6)
+    return f"unknown key; did you mean {close[0]!r}?" if close else "unknown key"
+
+
 def _case_error(exc: ValidationError, source: str, text: str | None,
                 data: dict | None = None) -> CaseError:
-    err, n_more = _best_error(exc.errors(), data)
+    errors = exc.errors()
+    # a misspelt key causes the other errors (a required key then looks missing): first
+    unknown = [e for e in errors if e["type"] == "extra_forbidden"]
+    err, n_more = _best_error(unknown + [e for e in errors if e not in unknown], data)
     loc = _clean_loc(err["loc"])
     key = format_key(loc)
     msg = err["msg"]
     if err["type"] == "extra_forbidden":
-        msg = "unknown key"
+        msg = _unknown_key_message(loc)
     elif err["type"] == "missing":
         msg = "required key is missing"
     elif err["type"] in _UNION_MESSAGES and len(err["loc"]) > len(loc):

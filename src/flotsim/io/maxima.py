@@ -58,7 +58,8 @@ MAXIMA_VARIABLE_ATTRS: dict[str, dict[str, str]] = {
 
 
 def write_maxima(path: str | Path, x: np.ndarray, y: np.ndarray | None, bed: np.ndarray,
-                 fields: Mapping[str, np.ndarray], attrs: Mapping[str, Any] | None = None) -> Path:
+                 fields: Mapping[str, np.ndarray], attrs: Mapping[str, Any] | None = None,
+                 grid_mapping: Mapping[str, Any] | None = None) -> Path:
     """Write ``maxima.nc`` atomically (a temporary file renamed at the end).
 
     Parameters
@@ -75,6 +76,9 @@ def write_maxima(path: str | Path, x: np.ndarray, y: np.ndarray | None, bed: np.
         The arrays named in :data:`MAXIMA_VARIABLES`, each shaped like ``bed``.
     attrs : mapping, optional
         Extra global attributes (``title``, ``arrival_depth``, ``structures_json`` ...).
+    grid_mapping : mapping, optional
+        CF attributes of the case's CRS (:func:`flotsim.io.gis.grid_mapping_attrs`): written
+        as the ``crs`` variable named by every field's ``grid_mapping``.
 
     Returns
     -------
@@ -107,5 +111,9 @@ def write_maxima(path: str | Path, x: np.ndarray, y: np.ndarray | None, bed: np.
                                     complevel=1, shuffle=True)
             var.setncatts(MAXIMA_VARIABLE_ATTRS[name])
             var[...] = np.asarray(fields[name], dtype=np.float64)
+        if grid_mapping and y is not None:
+            from flotsim.io.netcdf import write_grid_mapping
+
+            write_grid_mapping(ds, grid_mapping, ["bed", *MAXIMA_VARIABLES])
     os.replace(tmp, path)
     return path
