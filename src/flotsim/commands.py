@@ -199,8 +199,10 @@ def cmd_ensemble(args: argparse.Namespace) -> int:
     run_ensemble(args.case, args.out, scheduler=args.scheduler, workers=args.workers,
                  resume=args.resume, keep=args.keep, progress=not args.quiet,
                  echo=(lambda *a: None) if args.quiet else print)
+    return 0
 
 
+@registrar
 def _add_export(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("export", help="GIS files (GeoTIFF maps, debris.gpkg) or a ParaView "
                        "series of a run folder",

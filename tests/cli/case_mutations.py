@@ -101,7 +101,7 @@ def duplicate(tree: dict, section: str) -> None:
 def raster_case(folder: Path, nodata_inside: bool, all_nodata: bool = False) -> dict:
     """A 2D case whose bed is an ESRI ASCII raster in ``folder``, optionally with no-data
     cells inside the domain (which must be refused naming ``bed.file``)."""
-    from flotsim.io.raster import write_esri_ascii
+    from flotsim.io.gis import write_grid_values as write_esri_ascii
 
     z = np.fromfunction(lambda j, i: 250.0 + 0.01 * i, (12, 22))
     if nodata_inside:

@@ -143,7 +143,7 @@ def test_hydrostatic_force_on_a_structure_far_from_zero(bed):
 def test_bed_and_level_files_far_from_zero_stay_at_rest(tmp_path, bed):
     """A raster bed (a hill that emerges) and a raster initial level, with a level side."""
     from flotsim.api import build_model
-    from flotsim.io.raster import write_esri_ascii
+    from flotsim.io.gis import write_grid_values as write_esri_ascii
 
     x = np.arange(0.1, 4.0, 0.2)
     y = np.arange(0.1, 2.0, 0.2)

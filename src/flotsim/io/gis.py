@@ -14,6 +14,8 @@ must be projected and in metres.  Rasters are resampled onto the grid cells by a
 from __future__ import annotations
 
 import importlib
+import os
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -107,6 +109,11 @@ def grid_mapping_attrs(crs_text_or_wkt: str) -> dict[str, Any]:
 
 
 # ---------------------------------------------------------------------- rasters
+#: GDAL reads ESRI ASCII grids as 32-bit floats unless told otherwise: at +250 m that is
+#: 1.5e-5 m, enough to break a lake at rest over a raster bed
+os.environ.setdefault("AAIGRID_DATATYPE", "Float64")
+
+
 def _open_raster(rasterio, path: Path, key: str, source: str):
     if not Path(path).exists() and not str(path).upper().startswith(("NETCDF:", "/VSI")):
         _fail(source, key, f"raster file {path} not found")
@@ -347,3 +354,63 @@ def cells_inside(geometry, grid: Grid) -> np.ndarray:
 
     xx, yy = grid.centres()
     return shapely.contains_xy(geometry, xx, yy)
+
+
+@dataclass(frozen=True)
+class GridValues:
+    """A whole raster as cell-centre coordinates and values, rows south to north.
+
+    Attributes
+    ----------
+    x : ndarray, shape (nx,)
+        Cell-centre x coordinates (m), ascending.
+    y : ndarray, shape (ny,)
+        Cell-centre y coordinates (m), ascending (south to north).
+    values : ndarray, shape (ny, nx)
+        Cell values, row 0 the southmost; no-data cells are NaN.
+    cellsize : float
+        Cell size (m; square cells).
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    values: np.ndarray
+    cellsize: float
+
+
+def read_grid_values(path: str | Path, key: str = "file", source: str = "") -> GridValues:
+    """Read a whole north-up raster with square cells (any GDAL format) through rasterio."""
+    rasterio = require("rasterio", key, source)
+    path = Path(path)
+    ds = _open_raster(rasterio, path, key, source)
+    with ds:
+        t = ds.transform
+        if t.b != 0.0 or t.d != 0.0 or t.e >= 0.0 or abs(t.a + t.e) > 1e-9 * abs(t.a):
+            _fail(source, key, f"{path}: needs a north-up raster with square cells")
+        values = ds.read(1, masked=True).astype(np.float64).filled(np.nan)[::-1]
+        cell = float(t.a)
+        x = t.c + cell * (np.arange(ds.width) + 0.5)
+        y = t.f + t.e * (ds.height - np.arange(ds.height) - 0.5)
+    return GridValues(x=x, y=y, values=np.ascontiguousarray(values), cellsize=cell)
+
+
+def write_grid_values(path: str | Path, x: np.ndarray, y: np.ndarray, values: np.ndarray,
+                      crs: str | None = None, nodata: float = -9999.0) -> Path:
+    """Write cell values on centres ``x`` (nx,), ``y`` (ny,) (rows south to north, NaN as
+    ``nodata``) as a raster GDAL reads: ESRI ASCII for ``.asc``, else GeoTIFF."""
+    rasterio = require("rasterio", "file")
+    from rasterio.transform import from_origin
+
+    path = Path(path)
+    x = np.asarray(x, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    cell = float(x[1] - x[0]) if x.size > 1 else float(y[1] - y[0])
+    data = np.where(np.isnan(values), nodata, np.asarray(values, dtype=np.float64))[::-1]
+    transform = from_origin(float(x[0] - 0.5 * cell), float(y[-1] + 0.5 * cell), cell, cell)
+    ascii_grid = path.suffix.lower() == ".asc"
+    options = {"SIGNIFICANT_DIGITS": 17} if ascii_grid else {}  # values read back exactly
+    with rasterio.open(path, "w", driver="AAIGrid" if ascii_grid else "GTiff", width=x.size,
+                       height=y.size, count=1, dtype="float64", transform=transform,
+                       nodata=nodata, crs=crs, **options) as ds:
+        ds.write(np.ascontiguousarray(data), 1)
+    return path

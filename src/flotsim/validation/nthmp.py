@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from flotsim.grid import Grid
-from flotsim.io.raster import read_esri_ascii
+from flotsim.io.gis import read_grid_values
 from flotsim.io.series import read_time_series
 from flotsim.swe.boundaries import Boundary
 from flotsim.swe.model import ShallowWaterModel, SWEParameters
@@ -113,7 +113,7 @@ def monai_model(folder: Path, coarsen: int = 1, manning: float = 0.0) -> Shallow
     coarser by block means), still water at level 0, incoming wave ``incident_wave_x0.csv``
     at the west side (characteristic, so the reflected waves leave: the description's open
     side after 22.5 s), walls elsewhere, frictionless as the published NSWE runs."""
-    raster = read_esri_ascii(folder / "bed_elevation.asc")
+    raster = read_grid_values(folder / "bed_elevation.asc")
     bed = block_mean(raster.values, coarsen)
     dx = raster.cellsize * coarsen
     x0 = float(raster.x[0] - 0.5 * raster.cellsize)
@@ -274,7 +274,7 @@ def seaside_model(folder: Path, cell: float = 0.1, manning: float = SEASIDE_MANN
     side (characteristic side, shifted ``lag`` s earlier, default
     :data:`SEASIDE_FORCING_LAG`), walls on the other sides, still water at 0.97 m seaward of
     the lidar edge (x < 32.5 m), the town dry."""
-    raster = read_esri_ascii(folder / "seaside_full_elevation_5cm.asc")
+    raster = read_grid_values(folder / "seaside_full_elevation_5cm.asc")
     k = int(round(cell / raster.cellsize))
     if k < 1 or abs(k * raster.cellsize - cell) > 1e-9:
         raise ValueError(f"cell must be a multiple of {raster.cellsize} m")
