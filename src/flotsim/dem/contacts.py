@@ -9,7 +9,8 @@ partner) and a pair list built from it of the pairs within reach plus the skin
 when a body has moved by half the skin (see :func:`flotsim.dem.kernels.run_substeps`): O(N)
 memory and O(N) time per sub-step however large or sparse the domain, no cap on the number of
 bodies.  The sub-steps run on the bodies renumbered in cell order (neighbours close in
-memory), with the sums in the same order as without renumbering.
+memory); every sum runs in the order of the body indices or of the cell list, so the results
+do not depend on the renumbering.
 
 **Force law** (per contact, normal n from the body towards its partner, overlap delta > 0):
 
@@ -53,7 +54,6 @@ from flotsim.dem.kernels import (  # noqa: F401  (re-exported)
     build_cell_list,
     build_pair_list,
     closest_points,
-    contact_forces,
     spring_dashpot,
 )
 from flotsim.dem.params import DemParams

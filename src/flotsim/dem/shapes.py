@@ -47,6 +47,15 @@ SHAPE_CODES: dict[str, int] = {
 }
 #: canonical name of each shape code.
 SHAPE_NAMES: dict[int, str] = {SHAPE_DISC: "disc", SHAPE_CYLINDER: "cylinder", SHAPE_BOX: "box"}
+#: dimension keys each shape requires (by canonical name), in the order of the columns of
+#: ``dims`` (m): disc (radius, thickness), cylinder (length, radius), box (length, width,
+#: height).  The one table of them: the case schema, the case checks and the body
+#: constructors read it.
+SHAPE_DIMENSIONS: dict[str, tuple[str, ...]] = {
+    "disc": ("radius", "thickness"),
+    "cylinder": ("length", "radius"),
+    "box": ("length", "width", "height"),
+}
 
 
 def _full(a: ArrayLike, n: int) -> NDArray[np.float64]:

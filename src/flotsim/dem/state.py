@@ -15,12 +15,8 @@ from flotsim.errors import UserError
 #: most walls and structures one body may touch at the same time (event slots per body).
 TARGET_SLOTS = 8
 
-#: keys of a body description and the dimension keys each shape requires.
-_DIM_KEYS: dict[int, tuple[str, ...]] = {
-    shapes.SHAPE_DISC: ("radius", "thickness"),
-    shapes.SHAPE_CYLINDER: ("length", "radius"),
-    shapes.SHAPE_BOX: ("length", "width", "height"),
-}
+#: keys of a body description (besides the dimension keys of
+#: :data:`flotsim.dem.shapes.SHAPE_DIMENSIONS`).
 _MOTION_KEYS = ("x", "y", "heading", "u", "v", "omega")
 _BODY_KEYS = {"name", "shape", "density", "mass", "active", *_MOTION_KEYS}
 
@@ -102,8 +98,6 @@ class BodyState:
     event_last: NDArray[np.float64] = field(default=None, repr=False)  # type: ignore[assignment]
     event_peak: NDArray[np.float64] = field(default=None, repr=False)  # type: ignore[assignment]
     event_impulse: NDArray[np.float64] = field(default=None, repr=False)  # type: ignore[assignment]
-    #: work arrays of :func:`flotsim.dem.advance`, reused between calls (not state)
-    scratch: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         n = self.shape.shape[0]
@@ -221,11 +215,11 @@ class BodyState:
                 )
             c = shapes.SHAPE_CODES[str(kind)]
             code[i] = c
-            allowed = _BODY_KEYS | set(_DIM_KEYS[c])
+            allowed = _BODY_KEYS | set(shapes.SHAPE_DIMENSIONS[shapes.SHAPE_NAMES[c]])
             unknown = sorted(set(body) - allowed)
             if unknown:
                 raise UserError(f"body {name!r}: unknown key(s) {unknown} for shape {kind!r}")
-            for k, key in enumerate(_DIM_KEYS[c]):
+            for k, key in enumerate(shapes.SHAPE_DIMENSIONS[shapes.SHAPE_NAMES[c]]):
                 if key not in body:
                     raise UserError(f"body {name!r}: missing {key!r}")
                 dims[i, k] = _number(body[key], name, key)
@@ -319,7 +313,6 @@ class BodyState:
         for name in self.__dataclass_fields__:
             val = getattr(self, name)
             kw[name] = val.copy() if isinstance(val, np.ndarray | list) else val
-        kw["scratch"] = {}
         return BodyState(**kw)
 
 
