@@ -108,6 +108,10 @@ def _configure_cache() -> None:
 
 
 def _enable_alias_checks() -> None:
+    # LLVM must be initialised first, or the options do not reach the vectoriser
+    from numba.core.codegen import initialize_llvm
+
+    initialize_llvm()
     llvm.set_option("", "-runtime-memory-check-threshold=2000")
     llvm.set_option("", "-vectorize-memory-check-threshold=2000")
 
