@@ -51,7 +51,6 @@ from flotsim.dem.kernels import (
     StateArrays,
     Status,
     SubSteps,
-    integrate_substep,  # noqa: F401  (re-exported)
     run_substeps,
     run_substeps_serial,
 )

@@ -93,16 +93,18 @@ def _touch(touches, i, target, fn, fx, fy):
 
 
 @njit(**INLINE)
-def _fixed_contact(i, me, px, py, nnx, nny, overlap, pid, target, law, old, new, nh, touches):
+def _fixed_contact(i, me, point, normal, overlap, pid, target, law, old, new, nh, touches):
     """F = spring_dashpot(delta, n, -(v + omega x r), xi), T = r x F, at c = p + n (r - delta/2).
 
-    One contact of body i (``me``: :func:`load_capsule`) with a fixed obstacle: point ``p``
-    on its axis, unit normal ``n`` towards the obstacle, overlap ``delta``, partner id ``pid``
-    and target id ``target``.  Reads the history ``old``, stores the new displacement in
+    One contact of body i (``me``: :func:`load_capsule`) with a fixed obstacle: ``point`` p
+    on its axis, unit ``normal`` n towards the obstacle, ``overlap`` delta, partner id
+    ``pid`` and target id ``target``.  Reads the history ``old``, stores the new displacement in
     slot ``nh`` of ``new`` and adds the force on the target to ``touches`` (overflow flags
     1 and 2 when the slots run out).  Returns (F_x, F_y, T, slots used).
     """
     xi_, yi_, ri, _, inv_mi, ui, vi, wi = me[0], me[1], me[2], me[3], me[4], me[5], me[6], me[7]
+    px, py = point
+    nnx, nny = normal
     ccx = px + nnx * (ri - 0.5 * overlap)
     ccy = py + nny * (ri - 0.5 * overlap)
     rix = ccx - xi_
@@ -171,7 +173,8 @@ def _edge_gap(obstacles, g, p0x, p0y, p1x, p1y):
 
 @njit(**SERIAL)
 def _fixed_range(lo, hi, bodies, work, obstacles, grid, law, old, new, touches):
-    """:func:`fixed_contacts` for the bodies lo <= i < hi (serial)."""
+    """F_i = sum of the wall and edge contacts of body i, for lo <= i < hi (serial part of
+    :func:`fixed_contacts`)."""
     f = bodies.f
     active = bodies.active
     half_length = f[ROW_HALF_LENGTH]
@@ -220,7 +223,7 @@ def _fixed_range(lo, hi, bodies, work, obstacles, grid, law, old, new, touches):
                 if overlap <= 0.0:
                     continue
                 cfx, cfy, ctq, nh = _fixed_contact(
-                    i, me, px, py, nnx, nny, overlap, WALL_PARTNER_BASE - (2 * k + e), k, law,
+                    i, me, (px, py), (nnx, nny), overlap, WALL_PARTNER_BASE - (2 * k + e), k, law,
                     old, new, nh, touches,
                 )  # fmt: skip
                 fx += cfx
@@ -249,7 +252,7 @@ def _fixed_range(lo, hi, bodies, work, obstacles, grid, law, old, new, touches):
                         nnx = -obstacles.edge_normal[g, 0]
                         nny = -obstacles.edge_normal[g, 1]
                     cfx, cfy, ctq, nh = _fixed_contact(
-                        i, me, pix, piy, nnx, nny, overlap, EDGE_PARTNER_BASE - g,
+                        i, me, (pix, piy), (nnx, nny), overlap, EDGE_PARTNER_BASE - g,
                         N_WALL_TARGETS + obstacles.edge_structure[g], law, old, new, nh, touches,
                     )  # fmt: skip
                     fx += cfx

@@ -41,7 +41,8 @@ __all__ = ["integrate_and_walls", "integrate_and_walls_serial", "integrate_subst
 
 @njit(**SERIAL)
 def _advance_range(lo, hi, bodies, work, obstacles, law, one_dimensional, t_end, touches):
-    """:func:`integrate_substep` for the bodies lo <= i < hi (serial; same returns)."""
+    """w' = w + dt F / m, x' = x + dt w' for lo <= i < hi (serial part of
+    :func:`integrate_substep`; same returns)."""
     f = bodies.f
     x = f[ROW_X]
     y = f[ROW_Y]
@@ -208,7 +209,9 @@ def integrate_substep(bodies, work, obstacles, law, one_dimensional, t_end, touc
 @njit(parallel=True, **SERIAL)
 def integrate_and_walls(bodies, work, obstacles, grid, law, one_dimensional, t_end, touches,
                         old, new, touches_next):  # fmt: skip
-    """:func:`integrate_substep`, then :func:`flotsim.dem.kernels.fixed_contacts` of the next
+    """(w, x) <- Euler(F, dt), then F <- F_fixed(x) of the next sub-step, body by body.
+
+    :func:`integrate_substep`, then :func:`flotsim.dem.kernels.fixed_contacts` of the next
     sub-step, in one pass over the bodies (the wall and structure contacts of a body depend on
     it alone).
 

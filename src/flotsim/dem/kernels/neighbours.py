@@ -346,7 +346,10 @@ def store_pair_history(order, pair_start, pair_j, pair_disp, pair_on, count, par
 
 @njit(**SERIAL)
 def pair_list(bodies, cells, skin, history):
-    """Pair list of ``cells`` with margin skin (1 + 1e-6) and the pairs' state from ``history``.
+    """pairs = {(i, j) : |c_j - c_i| < reach + skin (1 + 1e-6)}, xi_p from ``history``.
+
+    Pair list of ``cells`` and the pairs' state (:func:`build_pair_list`,
+    :func:`load_pair_history`).
 
     The margin covers the approach of two bodies that each moved by half the skin (the factor
     guards the comparison against round-off).  Returns a :class:`PairList`.
@@ -362,7 +365,8 @@ def pair_list(bodies, cells, skin, history):
 
 @njit(**SERIAL)
 def store_pairs(cells, pairs, history):
-    """:func:`store_pair_history` of a :class:`PairList` into a :class:`History`."""
+    """slots of i += {(j_p, xi_p) : p owned by i, in contact}: :func:`store_pair_history` of
+    a :class:`PairList` into a :class:`History`."""
     store_pair_history(cells.order, pairs.start, pairs.j, pairs.disp, pairs.on, history.count,
                        history.partner, history.disp)  # fmt: skip
 

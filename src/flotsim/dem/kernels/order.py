@@ -61,7 +61,7 @@ def cell_order(order, active, perm, inv):
 
 @njit(**SERIAL)
 def _gather_range(lo, hi, perm, state, loads, bodies):
-    """:func:`gather_bodies` for the positions lo <= q < hi (serial)."""
+    """Bodies.f[:, q] = state[perm[q]] for lo <= q < hi (serial part of :func:`gather_bodies`)."""
     body = bodies.f
     for q in range(lo, hi):
         i = perm[q]
@@ -97,7 +97,8 @@ def gather_bodies(perm, state, loads, bodies):
 
 @njit(**SERIAL)
 def _scatter_range(lo, hi, perm, bodies, state):
-    """:func:`scatter_bodies` for the positions lo <= q < hi (serial)."""
+    """state[perm[q]] = Bodies.f[:, q] for lo <= q < hi (serial part of
+    :func:`scatter_bodies`)."""
     body = bodies.f
     for q in range(lo, hi):
         i = perm[q]
@@ -123,7 +124,7 @@ def scatter_bodies(perm, bodies, state):
 
 @njit(**SERIAL)
 def _move_range(lo, hi, src, dst, new_id, history, out):
-    """:func:`move_history` for lo <= q < hi (serial)."""
+    """out[dst[q]] = history[src[q]] for lo <= q < hi (serial part of :func:`move_history`)."""
     count = history.count
     partner = history.partner
     disp = history.disp

@@ -31,7 +31,8 @@ __all__ = ["pair_contacts", "pair_contacts_serial"]
 
 @njit(**HOT)
 def _strip_contacts(strip, bodies, work, cells, pairs, law, history, touches):
-    """:func:`pair_contacts` of the pairs owned by the bodies of one strip (serial)."""
+    """F_i += F_ij, F_j -= F_ij for the pairs owned by the bodies of one strip (serial part of
+    :func:`pair_contacts`)."""
     f = bodies.f
     active = bodies.active
     x = f[ROW_X]

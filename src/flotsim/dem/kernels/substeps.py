@@ -54,7 +54,9 @@ SKIN = 0.05
 @njit(**SERIAL)
 def _substep_loop(sub, bodies, work, cells, obstacles, grid, law, history, spare, events,
                   ev_buf):  # fmt: skip
-    """The sub-steps of :func:`run_substeps` on the bodies in cell order (``bodies``, the
+    """for k < n: F = F_fixed + F_pairs, (w, x) <- Euler(F + F_fluid + F_bed, dt), events.
+
+    The sub-steps of :func:`run_substeps` on the bodies in cell order (``bodies``, the
     history at the positions of ``work.inv``; ``cells`` the cell list of these positions).
 
     The wall and structure contacts of a sub-step are found in the pass that integrates the
