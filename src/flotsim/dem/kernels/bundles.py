@@ -21,10 +21,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from flotsim._jit import HOT, INLINE
-
 __all__ = [
-    "CHUNK", "EDGE_PARTNER_BASE", "HOT", "INLINE", "N_BODY_ROWS", "N_WALL_TARGETS", "SERIAL",
+    "CHUNK", "EDGE_PARTNER_BASE", "N_BODY_ROWS", "N_WALL_TARGETS", "SERIAL",
     "WALL_PARTNER_BASE", "Bodies", "CellList", "ContactLaw", "EdgeGrid", "Events", "History",
     "Loads", "Obstacles", "PairList", "StateArrays", "Status", "SubSteps", "Touches", "Work",
     "serial_tree",

@@ -13,11 +13,10 @@ import math
 
 from numba import njit, prange
 
-from flotsim._jit import serial_twin
+from flotsim._jit import INLINE, serial_twin
 from flotsim.dem.kernels.bundles import (
     CHUNK,
     EDGE_PARTNER_BASE,
-    INLINE,
     N_WALL_TARGETS,
     OVERFLOW_HISTORY,
     OVERFLOW_TARGETS,

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from flotsim.dem.kernels.bundles import INLINE
+from flotsim._jit import INLINE
 
 __all__ = ["capsule_ends", "closest_points"]
 

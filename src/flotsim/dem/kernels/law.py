@@ -13,7 +13,7 @@ import math
 
 from numba import njit
 
-from flotsim.dem.kernels.bundles import INLINE
+from flotsim._jit import INLINE
 
 __all__ = ["spring_dashpot"]
 

@@ -12,9 +12,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from flotsim._jit import serial_twin
+from flotsim._jit import INLINE, serial_twin
 from flotsim.dem.kernels.bundles import (
-    INLINE,
     ROW_HALF_LENGTH,
     ROW_RADIUS,
     ROW_X,
