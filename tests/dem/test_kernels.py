@@ -115,7 +115,8 @@ def _fixed(state, law, walls=None, structures=None, serial=False):
     w = ws.work
     old = History(np.zeros(n, np.int64), np.zeros((n, 12), np.int64), np.zeros((n, 12, 2)))
     new = History(np.zeros(n, np.int64), np.zeros((n, 12), np.int64), np.zeros((n, 12, 2)))
-    touches = Touches(w.touch_count, w.touch_target, w.touch_force, w.overflow)
+    a = ws.alt
+    touches = Touches(a.touch_count, a.touch_target, a.touch_force, a.overflow)
     kernel = fixed_contacts_serial if serial else fixed_contacts
     kernel(ws.bodies, w, obstacles, grid, law, old, new, touches)
     return w, new, touches
@@ -277,8 +278,9 @@ def _call_every_kernel(serial):
     events = kernels.Events(state.event_count, state.event_target, state.event_start,
                             state.event_last, state.event_peak, state.event_impulse,
                             np.zeros((5, 3)), np.zeros(5))  # fmt: skip
-    touches = Touches(w.touch_count, w.touch_target, w.touch_force, w.overflow)
-    nxt = Touches(w.next_count, w.next_target, w.next_force, w.next_overflow)
+    a = ws.alt
+    touches = Touches(a.touch_count, a.touch_target, a.touch_force, a.overflow)
+    nxt = Touches(a.next_count, a.next_target, a.next_force, a.next_overflow)
 
     def k(mod, name):
         return getattr(mod, name + "_serial") if serial else getattr(mod, name)

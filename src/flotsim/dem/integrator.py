@@ -240,9 +240,9 @@ def advance(
     status, done, bad, current, ev_buf, ev_n, mov = kernel(
         SubSteps(int(n_sub), float(state.time), float(cell_size), bool(one_dimensional)),
         _state_arrays(state), loads, obstacles, edge_grid, law, history, events,
-        np.empty((16, 6)), ws.bodies, ws.work,
+        np.empty((16, 6)), ws.bodies, ws.work, ws.alt,
     )  # fmt: skip
-    if np.shares_memory(current.partner, ws.work.spare_partner):
+    if np.shares_memory(current.partner, ws.alt.spare_partner):
         ws.keep_spare(history)  # odd number of sub-steps: the spare now holds the history
     state.hist_count, state.hist_partner, state.hist_disp = current
     status = Status(status)

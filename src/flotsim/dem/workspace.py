@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flotsim.dem.kernels import N_BODY_ROWS, Bodies, History, Work
+from flotsim.dem.kernels import N_BODY_ROWS, Alternates, Bodies, History, Work
 from flotsim.dem.state import TARGET_SLOTS, BodyState
 
 __all__ = ["DemWorkspace", "workspace_for"]
@@ -28,13 +28,16 @@ class DemWorkspace:
     bodies : Bodies
         The bodies in cell order (rows ``ROW_*`` of :mod:`flotsim.dem.kernels.bundles`).
     work : Work
-        Per-body work arrays, the two alternating touch sets and the spare contact history.
+        Per-body work arrays.
+    alt : Alternates
+        The two alternating touch sets and the spare contact history.
     """
 
     n: int
     slots: int
     bodies: Bodies
     work: Work
+    alt: Alternates
 
     @classmethod
     def allocate(cls, n: int, slots: int) -> DemWorkspace:
@@ -47,24 +50,26 @@ class DemWorkspace:
             force=np.zeros((n, 2)), torque=np.zeros(n), max_overlap=np.zeros(n),
             axis_x=np.zeros(n), axis_y=np.zeros(n), x_ref=np.zeros(n), y_ref=np.zeros(n),
             perm=ints(n), inv=ints(n), listed=ints(n),
+        )  # fmt: skip
+        alt = Alternates(
             touch_count=ints(n), touch_target=ints(n, TARGET_SLOTS),
             touch_force=np.zeros((n, TARGET_SLOTS, 3)), overflow=ints(n),
             next_count=ints(n), next_target=ints(n, TARGET_SLOTS),
             next_force=np.zeros((n, TARGET_SLOTS, 3)), next_overflow=ints(n),
             spare_count=ints(n), spare_partner=ints(n, slots), spare_disp=np.zeros((n, slots, 2)),
         )  # fmt: skip
-        return cls(n, slots, bodies, work)
+        return cls(n, slots, bodies, work, alt)
 
     @property
     def spare(self) -> History:
         """The spare contact history (the kernels swap it with the current one)."""
-        w = self.work
-        return History(w.spare_count, w.spare_partner, w.spare_disp)
+        a = self.alt
+        return History(a.spare_count, a.spare_partner, a.spare_disp)
 
     def keep_spare(self, history: History) -> None:
         """Make ``history`` the spare (after a call that left the current history in the
         spare arrays)."""
-        self.work = self.work._replace(spare_count=history.count, spare_partner=history.partner,
+        self.alt = self.alt._replace(spare_count=history.count, spare_partner=history.partner,
                                        spare_disp=history.disp)  # fmt: skip
 
 
@@ -79,6 +84,6 @@ def workspace_for(state: BodyState) -> DemWorkspace:
     if ws is None or ws.n != n or ws.slots != slots:
         ws = DemWorkspace.allocate(n, slots)
         _WORKSPACES[state] = ws
-    if np.shares_memory(ws.work.spare_partner, state.hist_partner):
+    if np.shares_memory(ws.alt.spare_partner, state.hist_partner):
         raise AssertionError("contact history aliases its spare")
     return ws

@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 
 __all__ = [
-    "CHUNK", "EDGE_PARTNER_BASE", "N_BODY_ROWS", "N_WALL_TARGETS", "SERIAL",
+    "CHUNK", "EDGE_PARTNER_BASE", "N_BODY_ROWS", "Alternates", "N_WALL_TARGETS", "SERIAL",
     "WALL_PARTNER_BASE", "Bodies", "CellList", "ContactLaw", "EdgeGrid", "Events", "History",
     "Loads", "Obstacles", "PairList", "StateArrays", "Status", "SubSteps", "Touches", "Work",
     "serial_tree",
@@ -282,11 +282,6 @@ class PairList(NamedTuple):
 class Work(NamedTuple):
     """Per-body work arrays of the sub-steps (positions in cell order), kept between calls.
 
-    The wall and structure contacts of a sub-step are found in the pass that integrates the
-    previous one, so the targets touched and the overflow flags alternate between two
-    :class:`Touches` sets (``touch_*``, ``next_*``) and the history between the current one
-    and the spare (``spare_*``, a :class:`History`); :func:`flotsim.dem.kernels.run_substeps`
-    takes them out of this bundle.
 
     force : (n, 2) float64 -- contact force on each body (N)
     torque : (n,) float64 -- contact torque (N m, counter-clockwise)
@@ -295,9 +290,6 @@ class Work(NamedTuple):
     x_ref, y_ref : (n,) float64 -- positions at which the cell list was built (m)
     perm, inv : (n,) int64 -- body at each position, position of each body
     listed : (n,) int64 -- bodies visited by the bookkeeping
-    touch_count, touch_target, touch_force, overflow : :class:`Touches` of one sub-step
-    next_count, next_target, next_force, next_overflow : :class:`Touches` of the next one
-    spare_count, spare_partner, spare_disp : spare :class:`History`
     """
 
     force: np.ndarray
@@ -310,6 +302,22 @@ class Work(NamedTuple):
     perm: np.ndarray
     inv: np.ndarray
     listed: np.ndarray
+
+
+class Alternates(NamedTuple):
+    """The work arrays that alternate from one sub-step to the next, kept between calls.
+
+    The wall and structure contacts of a sub-step are found in the pass that integrates the
+    previous one, so the targets touched and the overflow flags alternate between two
+    :class:`Touches` sets and the history between the current one and a spare;
+    :func:`flotsim.dem.kernels.run_substeps` takes them out of this bundle (only the sub-step
+    loop sees it, the kernels get the :class:`Touches` and :class:`History` bundles).
+
+    touch_count, touch_target, touch_force, overflow : :class:`Touches` of one sub-step
+    next_count, next_target, next_force, next_overflow : :class:`Touches` of the next one
+    spare_count, spare_partner, spare_disp : spare :class:`History`
+    """
+
     touch_count: np.ndarray
     touch_target: np.ndarray
     touch_force: np.ndarray

@@ -52,7 +52,7 @@ SKIN = 0.05
 
 
 @njit(**SERIAL)
-def _substep_loop(sub, bodies, work, cells, obstacles, grid, law, history, spare, events,
+def _substep_loop(sub, bodies, work, alt, cells, obstacles, grid, law, history, spare, events,
                   ev_buf):  # fmt: skip
     """for k < n: F = F_fixed + F_pairs, (w, x) <- Euler(F + F_fluid + F_bed, dt), events.
 
@@ -70,9 +70,9 @@ def _substep_loop(sub, bodies, work, cells, obstacles, grid, law, history, spare
     y = bodies.f[ROW_Y]
     work.x_ref[:] = x
     work.y_ref[:] = y
-    touches = Touches(work.touch_count, work.touch_target, work.touch_force, work.overflow)
-    touches_next = Touches(work.next_count, work.next_target, work.next_force,
-                           work.next_overflow)  # fmt: skip
+    touches = Touches(alt.touch_count, alt.touch_target, alt.touch_force, alt.overflow)
+    touches_next = Touches(alt.next_count, alt.next_target, alt.next_force,
+                           alt.next_overflow)  # fmt: skip
     dt = law.dt
     skin = SKIN * sub.cell_size
     ev_n = 0
@@ -124,11 +124,12 @@ def _substep_loop(sub, bodies, work, cells, obstacles, grid, law, history, spare
 
 @njit(**SERIAL)
 def run_substeps(sub, state, loads, obstacles, grid, law, history, events, ev_buf, bodies,
-                 work):  # fmt: skip
+                 work, alt):  # fmt: skip
     """x(t + n dt) from x(t): ``sub.n`` sub-steps of length ``law.dt`` (s) of every body.
 
     ``state`` (:class:`StateArrays`), ``history`` and ``events`` are by body index and updated
-    in place; ``loads`` are held constant; ``bodies`` and ``work`` are work arrays kept by
+    in place; ``loads`` are held constant; ``bodies``, ``work`` and ``alt`` (:class:`Alternates`)
+    are work arrays kept by
     the caller (:class:`flotsim.dem.workspace.DemWorkspace`) so that a call allocates nothing
     of size N but the cell and pair lists.
 
@@ -154,7 +155,7 @@ def run_substeps(sub, state, loads, obstacles, grid, law, history, events, ev_bu
     bad : int
         Offending body index, or -1.
     history : History
-        The history now current: ``history`` or the spare arrays of ``work``.
+        The history now current: ``history`` or the spare arrays of ``alt``.
     ev_buf : ndarray, shape (m, 6)
         Closed impact events in rows 0 .. ev_n - 1 (body, target, t_start, t_end, peak, impulse).
     ev_n : int
@@ -164,7 +165,7 @@ def run_substeps(sub, state, loads, obstacles, grid, law, history, events, ev_bu
     skin = SKIN * sub.cell_size
     perm = work.perm
     inv = work.inv
-    spare = History(work.spare_count, work.spare_partner, work.spare_disp)
+    spare = History(alt.spare_count, alt.spare_partner, alt.spare_disp)
     cells = build_cell_list(state.x, state.y, state.active, sub.cell_size + skin,
                             np.zeros(0, dtype=np.int64))  # fmt: skip
     cell_order(cells.order, state.active, perm, inv)
@@ -175,7 +176,7 @@ def run_substeps(sub, state, loads, obstacles, grid, law, history, events, ev_bu
     cells = CellList(identity[: cells.order.shape[0]], cells.run_start, cells.same_hi,
                      cells.up_lo, cells.up_hi, cells.strip_start)  # fmt: skip
     status, done, bad, ev_buf, ev_n, mov_all, current, left = _substep_loop(
-        sub, bodies, work, cells, obstacles, grid, law, spare, history, events, ev_buf
+        sub, bodies, work, alt, cells, obstacles, grid, law, spare, history, events, ev_buf
     )
     scatter_bodies(perm, bodies, state)
     # the history back at the body indices (into the arrays the sub-steps left spare)
