@@ -308,18 +308,18 @@ class BodyState:
         return shapes.face_points(self.shape, self.dims, self.x, self.y, self.heading, direction, n)
 
     def checkpoint_state(self) -> dict:
-        """Every field (motion, constants, contact history, open events) except the work
-        arrays ``scratch``, see :mod:`flotsim.io.checkpoint`."""
+        """Every field (motion, constants, contact history, open events), see
+        :mod:`flotsim.io.checkpoint`; the DEM's work arrays live in its workspace
+        (:mod:`flotsim.dem.workspace`), rebuilt on the next step."""
         from flotsim.io.checkpoint import attribute_state
 
-        return attribute_state(self, ("scratch",))
+        return attribute_state(self, ())
 
     def restore_state(self, state: dict) -> None:
-        """Restore a :meth:`checkpoint_state`; the work arrays are reallocated."""
+        """Restore a :meth:`checkpoint_state` (arrays in place)."""
         from flotsim.io.checkpoint import restore_attributes
 
-        restore_attributes(self, state, ("scratch",))
-        self.scratch = {}
+        restore_attributes(self, state, ())
 
     def copy(self) -> BodyState:
         """Deep copy (arrays copied)."""
