@@ -96,6 +96,12 @@ def run_member(out: str, k: int, case_text: str, base_dir: str, values: dict,
     """
     import numba
 
+    # Numba re-reads its NUMBA_* environment before every compile and refuses a thread
+    # count other than the one its pool was launched with; a worker's environment need not
+    # hold the value the pool has (seen with a cold cache: "Cannot set NUMBA_NUM_THREADS to a
+    # different value once the threads have been launched"), so pin it to the pool's
+    os.environ["NUMBA_NUM_THREADS"] = str(numba.config.NUMBA_NUM_THREADS)
+    numba.config.reload_config()
     numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
     from flotsim.api import run
     from flotsim.case.load import loads
