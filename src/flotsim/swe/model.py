@@ -196,7 +196,7 @@ class ShallowWaterModel:
         Returns ``(n per cell, n_uniform)``: n (s/m^(1/3)) on the padded grid, shape
         (ny+2, nx+2), ghosts copying the edge cells; and the value of a uniform n (a scalar,
         or an array with one value), else -1.  The array is full-size also for a uniform n:
-        the constant-n loops do not read it, but a small placeholder changes how LLVM
+        the constant-n loops do not read it, but a smaller stand-in array changes how LLVM
         vectorises them (its run-time overlap checks), and with it the last bits of results.
         """
         ny, nx = self.grid.ny, self.grid.nx
