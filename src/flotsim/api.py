@@ -20,6 +20,7 @@ import pandas as pd
 
 from flotsim.case.build import build_model
 from flotsim.case.load import Case, load_case
+from flotsim.compiling import compile_ahead
 from flotsim.errors import BlowUpError, UserError
 from flotsim.io.checkpoint import (
     CHECKPOINT_NAME,
@@ -148,7 +149,10 @@ def run(case: Case | str | Path, out: str | Path | None = None, *, overwrite: bo
         out = prepare_output_dir(out, overwrite)
     lock.acquire()
     try:
-        return _run_locked(case, model, out, saved, progress, plots, checkpoint_every)
+        # a cold cache: the kernels are compiled in parallel processes first
+        ahead = compile_ahead(model.compile_parts())
+        return _run_locked(case, model, out, saved, progress, plots, checkpoint_every,
+                           ahead["seconds"])
     finally:
         lock.release()
 
@@ -172,8 +176,10 @@ def _resume_hint(case: Case, out: Path) -> str:
 
 
 def _run_locked(case: Case, model: Model, out: Path, saved: dict | None, progress: bool,
-                plots: bool | None, checkpoint_every: float | None) -> RunResult:
-    """Run into a prepared, locked output folder (a resume when ``saved`` is given)."""
+                plots: bool | None, checkpoint_every: float | None,
+                compile_seconds: float = 0.0) -> RunResult:
+    """Run into a prepared, locked output folder (a resume when ``saved`` is given);
+    ``compile_seconds`` is the wall clock the kernels took to compile ahead."""
     flow = model.flow
     spec = case.spec
     try:
@@ -202,13 +208,13 @@ def _run_locked(case: Case, model: Model, out: Path, saved: dict | None, progres
         with catch_signals(ckpt):
             sim.run()
     except (BlowUpError, RunInterrupted) as exc:
-        summary = _summary(case, sim, flow, initial_volume, model)
+        summary = _summary(case, sim, flow, initial_volume, model, compile_seconds)
         summary["error" if isinstance(exc, BlowUpError) else "interruption"] = str(exc)
         write_summary(out / "summary.json", summary)
         raise
     except OSError as exc:
         _close_quietly(outputs)
-        summary = _summary(case, sim, flow, initial_volume, model)
+        summary = _summary(case, sim, flow, initial_volume, model, compile_seconds)
         summary["status"] = "failed"
         summary["error"] = f"cannot write outputs: {exc.strerror or exc}"
         with contextlib.suppress(UserError):
@@ -216,7 +222,7 @@ def _run_locked(case: Case, model: Model, out: Path, saved: dict | None, progres
         where = f" ({Path(exc.filename).name})" if getattr(exc, "filename", None) else ""
         raise UserError(f"cannot write outputs in {out}{where}: {exc.strerror or exc}; "
                         "what was written so far stays readable") from None
-    summary = _summary(case, sim, flow, initial_volume, model)
+    summary = _summary(case, sim, flow, initial_volume, model, compile_seconds)
     write_summary(out / "summary.json", summary)
     if spec.output.plots if plots is None else plots:
         from flotsim.plotting import plot_run
@@ -236,7 +242,7 @@ def _close_quietly(outputs: list) -> None:
 
 
 def _summary(case: Case, sim: Simulation, flow: Any, initial_volume: float,
-             model: Model) -> dict:
+             model: Model, compile_seconds: float = 0.0) -> dict:
     st = sim.stats
     summary = {
         "case": case.spec.name,
@@ -244,6 +250,7 @@ def _summary(case: Case, sim: Simulation, flow: Any, initial_volume: float,
         "steps": st.steps,
         "simulated_time": st.simulated_time,
         "wall_seconds": st.wall_seconds,
+        "compile_ahead_seconds": compile_seconds,
         "cells": st.cells,
         "cell_updates_per_second": st.cell_updates_per_second,
         **flow.mass_balance(initial_volume),

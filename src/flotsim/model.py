@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 if TYPE_CHECKING:
     import numpy as np
 
+    from flotsim.compiling import CompilePart
     from flotsim.grid import Grid
     from flotsim.swe.model import ShallowWaterModel, StepStats
 
@@ -72,6 +73,11 @@ class Model(Protocol):
     def summary(self) -> dict[str, Any]:
         """Figures of the model for ``summary.json`` beyond those of the flow and the run
         loop (empty for a bare flow)."""
+        ...
+
+    def compile_parts(self) -> list[CompilePart]:
+        """Independent groups of the model's kernels, for :func:`flotsim.compiling.compile_ahead`
+        to compile in parallel processes before the first step."""
         ...
 
 

@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from flotsim.compiling import CompilePart
 from flotsim.coupling.bundles import Entries, body_arrays
 from flotsim.coupling.exchange import limit_exchange
 from flotsim.coupling.forces import FluidForces, body_height, fluid_forces
@@ -54,6 +55,7 @@ from flotsim.dem import (
     footprint_size,
     open_impacts,
 )
+from flotsim.dem.integrator import substep_kernel
 from flotsim.errors import BlowUpError, UserError
 from flotsim.model import BodyModel
 
@@ -305,6 +307,23 @@ class CoupledModel(BodyModel):
                              margin):
             return self.dem_params
         return self._free_params
+
+    def compile_parts(self) -> list[CompilePart]:
+        """Two groups of kernels to compile ahead, each in its own process
+        (:mod:`flotsim.compiling`): the flow's step, and the debris' (forces, exchange,
+        counter-forces, contacts and sub-steps)."""
+        return [*self.flow.compile_parts(),
+                CompilePart("debris", (substep_kernel(self.bodies),), self._compile_debris)]
+
+    def _compile_debris(self) -> None:
+        """One coupled step with the flow held still, to compile the debris' kernels (in a
+        child process: the change is discarded)."""
+        from flotsim.swe.model import StepStats
+
+        flow = self.flow
+        flow.time_step = lambda dt: StepStats(dt=dt, outflow_volume=0.0, clipped_volume=0.0)
+        flow.max_time_step = lambda cfl: 1e-3
+        self.time_step(self.max_time_step(self.default_cfl))
 
     def time_step(self, dt: float) -> StepStats:
         """Advance flow and bodies by ``dt`` seconds (see the module docstring for the order).

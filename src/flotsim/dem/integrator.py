@@ -60,7 +60,8 @@ from flotsim.dem.state import TARGET_SLOTS, BodyState
 from flotsim.dem.workspace import workspace_for
 from flotsim.errors import BlowUpError
 
-__all__ = ["SERIAL_BELOW", "ExitRecord", "ImpactEvent", "StepReport", "advance", "open_impacts"]
+__all__ = ["SERIAL_BELOW", "ExitRecord", "ImpactEvent", "StepReport", "advance", "open_impacts",
+           "substep_kernel"]
 
 #: below this many active bodies the sub-steps run in the serial twin of the kernels: a
 #: parallel region costs more than the work it shares out, and much more when the cores are
@@ -164,6 +165,12 @@ def _exits(state: BodyState, was_active: NDArray[np.bool_]) -> list[ExitRecord]:
     ]  # fmt: skip
 
 
+def substep_kernel(state: BodyState):
+    """The compiled sub-step kernel :func:`advance` calls for ``state``: the parallel one
+    from :data:`SERIAL_BELOW` active bodies, else its serial twin."""
+    return run_substeps if np.count_nonzero(state.active) >= SERIAL_BELOW else run_substeps_serial
+
+
 def advance(
     state: BodyState,
     params: DemParams,
@@ -239,7 +246,7 @@ def advance(
     history = History(state.hist_count, state.hist_partner, state.hist_disp)
     ws = workspace_for(state)
     was_active = state.active.copy()
-    kernel = run_substeps if np.count_nonzero(state.active) >= SERIAL_BELOW else run_substeps_serial
+    kernel = substep_kernel(state)
     status, done, bad, current, ev_buf, ev_n, mov = kernel(
         SubSteps(int(n_sub), float(state.time), float(cell_size), bool(one_dimensional),
                  bool(np.any(state.contact_stiffness > 0.0))),

@@ -153,6 +153,22 @@ def run_member_task(out: str, k: int, case_text: str, base_dir: str, values: dic
     return record, reduction
 
 
+def _compile_ahead(case: Any) -> None:
+    """A cold cache: compile the kernels of one member here, in forked processes, before
+    the local workers start, so that every worker loads the same code from the cache
+    (workers that compiled their own could differ at round-off, see :mod:`flotsim._jit`)
+    and none waits minutes compiling what another one compiles too.  Costs a model build
+    (milliseconds) with a warm cache."""
+    from flotsim.case.build import build_model
+    from flotsim.compiling import compile_ahead
+
+    try:
+        model = build_model(case)
+    except Exception:  # noqa: BLE001 - the member's own run reports it
+        return
+    compile_ahead(model.compile_parts(), minimum=1)
+
+
 def _check_out(out: Path, ens: EnsembleCase, resume: bool) -> None:
     """Refuse a file, or a non-empty folder unless resuming the same case (writes nothing)."""
     if out.exists() and not out.is_dir():
@@ -276,6 +292,8 @@ def run_ensemble(case: EnsembleCase | str | Path, out: str | Path, *,
         if rec is not None:
             records[k] = rec
     pending = [k for k in range(n) if k not in records]
+    if pending and not scheduler:
+        _compile_ahead(cases[pending[0]][0])
     spec = ens.base.spec
     totals = Totals(n, len(spec.debris), len(spec.structures))
     start = time.perf_counter()

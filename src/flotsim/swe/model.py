@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from flotsim.compiling import CompilePart
 from flotsim.errors import BlowUpError
 from flotsim.grid import Grid
 from flotsim.model import Model
@@ -487,6 +488,16 @@ class ShallowWaterModel(Model):
         self.time += dt
         self.steps += 1
         return StepStats(dt=dt, outflow_volume=outflow, clipped_volume=clipped)
+
+    def compile_parts(self) -> list[CompilePart]:
+        """The flow's kernels as one group to compile ahead (:mod:`flotsim.compiling`): the
+        time-step search and the step, compiled by taking one step."""
+        return [CompilePart("flow", (self._kernels[0],), self._compile_step)]
+
+    def _compile_step(self) -> None:
+        """One step, to compile its kernels (in a child process: the change is discarded)."""
+        dt = self.max_time_step(self.default_cfl)
+        self.time_step(dt if 0.0 < dt < np.inf else 1e-6)
 
     def update_diagnostics(self) -> None:
         """Recompute wall forces and the wave-speed ratio from the current state.
