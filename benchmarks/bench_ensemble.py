@@ -8,7 +8,7 @@ alternating, so a machine shared with other jobs slows them alike; medians are p
 - the wall time of each ensemble, end to end (``run_ensemble``: case checks, cluster start,
   members, aggregation and plots, cluster shut-down);
 - its phases: cluster start, member phase (first submission to last member done) and
-  aggregation (with plots; the cluster is shut down in the background meanwhile);
+  aggregation (with plots);
 - the speed-up of 2 workers over 1, end to end and of the member phase alone;
 - the per-member overhead: the member phase beyond the members' own run time (scheduling,
   writing, worker start-up), and the aggregation per member, as a share of a 10 s member.
@@ -64,7 +64,6 @@ def _run(case: Path, out: Path, workers: int, threads: int = 1) -> dict:
     s = result.summary
     return {"wall": wall, "members": member_s, "run": s["run_seconds"],
             "start": s["cluster_start_seconds"], "aggregate": s["aggregate_seconds"],
-            "close": s["cluster_close_seconds"],
             "member_phase": s["run_seconds"] - s["cluster_start_seconds"]}
 
 
@@ -103,16 +102,15 @@ def main() -> None:
                 print(f"  repeat {r + 1}, {name}: {last['wall']:.2f} s (member phase "
                       f"{last['member_phase']:.2f} s)", flush=True)
     med = {name: {k: _median([x[k] for x in rs]) for k in ("wall", "start", "aggregate",
-                                                           "member_phase", "close")}
+                                                           "member_phase")}
            for name, rs in runs.items()}
     for name, _, _ in SETUPS:
         m = med[name]
         members = [v for x in runs[name] for v in x["members"]]
         print(f"{name}: {a.members} members in {m['wall']:.2f} s end to end (median of "
               f"{a.repeats}); cluster start {m['start']:.2f} s, member phase "
-              f"{m['member_phase']:.2f} s, aggregation and plots {m['aggregate']:.2f} s "
-              f"(the cluster's shut-down, {m['close']:.2f} s, runs beside it); median member "
-              f"{_median(members):.2f} s")
+              f"{m['member_phase']:.2f} s, aggregation and plots {m['aggregate']:.2f} s; "
+              f"median member {_median(members):.2f} s")
     one, two, thr = (med[name] for name, _, _ in SETUPS)
     print(f"speed-up 2 workers / 1 worker: end to end {one['wall'] / two['wall']:.2f}x, "
           f"member phase {one['member_phase'] / two['member_phase']:.2f}x, aggregation "

@@ -19,7 +19,6 @@ import json
 import os
 import shutil
 import sys
-import threading
 import time
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
@@ -299,23 +298,16 @@ def run_ensemble(case: EnsembleCase | str | Path, out: str | Path, *,
     totals = Totals(n, len(spec.debris), len(spec.structures))
     start = time.perf_counter()
     ready = start
-    closing: dict[str, Any] = {"seconds": 0.0}
+    closing = {"seconds": 0.0}
     if pending:
         with ExitStack() as stack:
             client = stack.enter_context(_client(scheduler, workers, echo, threads))
             ready = time.perf_counter()  # the client is up before anything is written
 
-            def shut_down() -> None:
+            def release() -> None:  # shut the cluster down (once) and time it
                 t = time.perf_counter()
                 stack.close()
                 closing["seconds"] += time.perf_counter() - t
-
-            def release() -> None:
-                # the cluster's part is done: shut it down in the background (a second or
-                # so of waiting for the workers to stop) while the aggregation goes on here
-                closer = threading.Thread(target=shut_down, name="flotsim-cluster-close")
-                closer.start()
-                closing["thread"] = closer
 
             _make_out(out, ens)
             _run_pending(client, ens, out, cases, pending, records, progress, threads, totals)
@@ -323,22 +315,16 @@ def run_ensemble(case: EnsembleCase | str | Path, out: str | Path, *,
             t0 = time.perf_counter()
             # on the cluster: resumed members' reductions and the lateral spreading; then the
             # cluster is shut down and the rest runs here
-            try:
-                summary = aggregate(out, ens, records, totals, client, release)
-            finally:
-                if "thread" in closing:
-                    closing.pop("thread").join()  # before the stack closes (twice) here
-            aggregated = time.perf_counter()
+            summary = aggregate(out, ens, records, totals, client, release)
     else:
         _make_out(out, ens)
         run_seconds = time.perf_counter() - start
         t0 = time.perf_counter()
         summary = aggregate(out, ens, records, totals)
-        aggregated = time.perf_counter()
     summary["run_seconds"] = run_seconds
     summary["cluster_start_seconds"] = ready - start
-    summary["cluster_close_seconds"] = closing["seconds"]  # in parallel with the aggregation
-    summary["aggregate_seconds"] = aggregated - t0
+    summary["cluster_close_seconds"] = closing["seconds"]
+    summary["aggregate_seconds"] = time.perf_counter() - t0 - closing["seconds"]
     summary["members_resumed"] = n - len(pending)
     (out / "ensemble_summary.json").write_text(json.dumps(summary, indent=2, default=float),
                                                encoding="utf-8")
