@@ -23,8 +23,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+from bench_town import timed  # this script's folder is on sys.path
 from numba import get_num_threads
 
+from flotsim.benchmark import dam_break_model
 from flotsim.case.build import GaugeSet
 from flotsim.outputs import GaugeOutput
 from flotsim.validation import nthmp
@@ -107,6 +109,18 @@ def bench_seaside(folder: Path, cell: float, interval: float) -> None:
     gauges = _gauge_set(model, list(table["gauge"]), table[["x_m", "y_m"]].to_numpy(float))
     r = timed_run(model, nthmp.SEASIDE_END, 0.5, gauges, interval)
     _report(f"Seaside (dx = {cell} m)", r)
+    _against_fully_wet(r)
+
+
+def _against_fully_wet(r: dict, steps: int = 40, repeats: int = 3) -> None:
+    """The run's rate (without gauge output) against the fully wet dam break of ``flotsim
+    bench`` on as many cells, at the same Courant number (issue 12 asks real cases for at
+    least 80 % of it)."""
+    n = int(round(r["cells"] ** 0.5))
+    wet = timed(dam_break_model(n, downstream=0.5), 0.5, steps, repeats)
+    rate = r["cells"] * r["steps"] / (r["wall"] - r["gauge_new"])
+    print(f"  fully wet dam break, {n} x {n} cells: {wet / 1e6:.1f} M cell updates/s (median "
+          f"of {repeats} x {steps} steps); this run / fully wet: {100 * rate / wet:.0f} %")
 
 
 def metrics(data: Path, which: list[str], coarsen: int, cell: float) -> None:

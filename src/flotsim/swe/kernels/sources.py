@@ -13,11 +13,65 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
 from flotsim._jit import INLINE
 
-__all__ = ["bed_slope_source", "friction_factor"]
+__all__ = ["bed_slope_source", "friction_factor", "inverse_cube_root"]
+
+#: the first guess of :func:`inverse_cube_root` is the float whose bits are this constant
+#: minus a third of the argument's bits (a cube root of the exponent; the constant is tuned
+#: for the smallest largest relative error, 3.4 %, over one period of the mantissa)
+_INV_CBRT_MAGIC = 0x553EF10000000000
+
+
+@intrinsic
+def _float_bits(typingctx, x):
+    """The 64 bits of a float64 read as an int64 (an LLVM bitcast, vectorisable)."""
+    if x != types.float64:
+        return None
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.IntType(64))
+
+    return types.int64(types.float64), codegen
+
+
+@intrinsic
+def _bits_float(typingctx, i):
+    """The 64 bits of an int64 read as a float64 (the inverse of :func:`_float_bits`)."""
+    if i != types.int64:
+        return None
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.DoubleType())
+
+    return types.float64(types.int64), codegen
+
+
+@njit(**INLINE)
+def inverse_cube_root(x):
+    """``w = x^(-1/3)`` for a positive normal float ``x``, to within 1e-15 relative.
+
+    A first guess from the bits of ``x`` (the exponent divided by three with shifts and
+    adds), then four Newton steps ``w <- w (4 - x w^3) / 3`` (the error squares each step:
+    3.4e-2, 2.4e-3, 1.1e-5, 2.6e-10, 8e-16).  Only multiplications, additions and integer
+    shifts: unlike ``x ** (-1/3)``, a call of the C library's ``pow``, it lets the loops
+    that call it be vectorised.
+    """
+    i = _float_bits(x)
+    third = (i >> 2) + (i >> 4)  # i / 3 = i (1/4 + 1/16) (1 + 2^-4) (1 + 2^-8) ...
+    third += third >> 4
+    third += third >> 8
+    third += third >> 16
+    third += third >> 32
+    w = _bits_float(_INV_CBRT_MAGIC - third)
+    w = w * (4.0 - x * w * w * w) * (1.0 / 3.0)
+    w = w * (4.0 - x * w * w * w) * (1.0 / 3.0)
+    w = w * (4.0 - x * w * w * w) * (1.0 / 3.0)
+    return w * (4.0 - x * w * w * w) * (1.0 / 3.0)
 
 
 @njit(**INLINE)
@@ -28,7 +82,8 @@ def friction_factor(qx, qy, h, dt, g, manning):
     Solves ``q_new (1 + a |q_new|) = q*`` exactly (backward Euler of
     ``dq/dt = -g n^2 |q| q / h^(7/3)``).  The factor lies in (0, 1], so friction never reverses
     the flow and thin layers stay stable, and a steady friction-balanced flow does not depend
-    on the time step.
+    on the time step.  ``h^(-7/3)`` is ``h^(-1/3) / h^2`` with :func:`inverse_cube_root`, so
+    that the update and predictor loops stay vectorised.
 
     Parameters
     ----------
@@ -41,7 +96,7 @@ def friction_factor(qx, qy, h, dt, g, manning):
     g, manning : float
         Gravity (m/s^2) and Manning's n of the cell (s/m^(1/3)).
     """
-    a = dt * g * manning * manning / h ** (7.0 / 3.0)
+    a = dt * g * manning * manning * inverse_cube_root(h) / (h * h)  # h^(-7/3)
     q = math.sqrt(qx * qx + qy * qy)
     return 2.0 / (1.0 + math.sqrt(1.0 + 4.0 * a * q))
 
