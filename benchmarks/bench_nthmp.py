@@ -101,6 +101,7 @@ def bench_monai(folder: Path, coarsen: int, interval: float) -> None:
                   _gauge_set(model, names, np.array(list(nthmp.MONAI_GAUGES.values()))),
                   interval)
     _report(f"Monai (dx = {model.grid.dx:.3f} m)", r)
+    _against_fully_wet(r)
 
 
 def bench_seaside(folder: Path, cell: float, interval: float) -> None:

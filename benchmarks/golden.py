@@ -137,6 +137,11 @@ def main(argv: list[str]) -> int:
         missing = sorted(set(ref.files) ^ set(arrays))
         status = "identical" if not bad and not missing else f"DIFFERS in {bad + missing}"
         print(f"{name}: {status}")
+        for k in bad:  # how much: a refactor must differ in nothing, a numerical change little
+            a, b = ref[k], arrays[k]
+            if a.shape == b.shape and a.dtype.kind == "f" and b.dtype.kind == "f":
+                print(f"  {k}: max |difference| {np.nanmax(np.abs(a - b)):.3g} "
+                      f"(max |value| {np.nanmax(np.abs(a)):.3g})")
         failed += bool(bad or missing)
     return 1 if failed else 0
 
