@@ -34,6 +34,7 @@ import signal
 import sys
 import threading
 import time
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -48,6 +49,8 @@ __all__ = ["CompilePart", "CompileWatch", "compile_ahead", "compile_notice",
 MESSAGE = "compiling the numerical kernels (first run only; later runs load them from the cache)"
 #: seconds between two frames of the spinner
 TICK = 0.2
+#: the name of the notice's thread (the one thread :func:`compile_ahead` may fork beside)
+NOTICE_THREAD = "flotsim-compile-notice"
 
 
 class CompileWatch(event.Listener):
@@ -156,7 +159,7 @@ def compile_notice(stream: TextIO | None = None, enabled: bool = True
         tty = hasattr(stream, "isatty") and stream.isatty()
         thread = threading.Thread(target=_spin if tty else _one_line,
                                   args=(watch, stream, stop), daemon=True,
-                                  name="flotsim-compile-notice")
+                                  name=NOTICE_THREAD)
     global _WATCH
     outer = _WATCH
     with event.install_listener("numba:compile", watch):
@@ -224,13 +227,18 @@ def _jobs(requested: int | None) -> int:
 
 
 def _safe_to_fork() -> bool:
-    """Forking is safe here: Linux, the main thread, no Numba thread pool started (its
-    threads would not exist in the child), and not a daemon process (a Dask worker)."""
+    """Forking is safe here: Linux, the main thread and no other thread but the compile
+    notice's (a child has only the thread that forked, and a lock another thread held, say
+    a Jupyter kernel's or a Dask worker's, would stay locked in it), no Numba thread pool
+    started (its threads would not exist in the child), and not a daemon process."""
     import multiprocessing
 
     if not sys.platform.startswith("linux") or not hasattr(os, "fork"):
         return False
     if threading.current_thread() is not threading.main_thread():
+        return False
+    main = threading.main_thread()
+    if any(t is not main and t.name != NOTICE_THREAD for t in threading.enumerate()):
         return False
     if multiprocessing.current_process().daemon:
         return False
@@ -251,6 +259,8 @@ def _child(part: CompilePart) -> None:
         null = os.open(os.devnull, os.O_WRONLY)
         os.dup2(null, 1)
         os.dup2(null, 2)
+        sys.stdout = sys.stderr = open(os.devnull, "w")  # noqa: SIM115 - until os._exit
+        warnings.simplefilter("ignore")
         part.run()
         code = 0
     except BaseException:  # noqa: BLE001 - the parent compiles whatever was missed

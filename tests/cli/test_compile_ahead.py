@@ -65,14 +65,19 @@ def _script(tmp_path: Path, body: str) -> subprocess.CompletedProcess:
 
 def test_the_children_compile_into_the_cache_and_the_parent_loads(tmp_path):
     done = _script(tmp_path, '''
+        import io
+        from flotsim.compiling import compile_notice
         before = [is_compiled(tk.first), is_compiled(tk.second)]
-        report = compile_ahead(parts, jobs=2)
+        notice = io.StringIO()
+        with compile_notice(notice):  # its thread is the one other thread allowed
+            report = compile_ahead(parts, jobs=2)
         cached = [is_compiled(tk.first), is_compiled(tk.second)]
         with event.install_listener("numba:compile", Count()):
             values = [tk.first(1.5), tk.second(3.0)]
         again = compile_ahead(parts, jobs=2)
         print(json.dumps({"before": before, "report": report, "cached": cached,
-                          "in_process": Count.n, "values": values, "again": again}))
+                          "in_process": Count.n, "values": values, "again": again,
+                          "notice": notice.getvalue()}))
     ''')
     assert done.returncode == 0, done.stderr
     out = json.loads(done.stdout.splitlines()[-1])
@@ -83,6 +88,7 @@ def test_the_children_compile_into_the_cache_and_the_parent_loads(tmp_path):
     assert out["in_process"] == 0  # both loaded from the cache the children filled
     assert out["values"] == [4.0, 6.0]
     assert out["again"]["processes"] == 0 and out["again"]["parts"] == []
+    assert out["notice"].startswith("flotsim: compiling")  # said while the children compile
 
 
 def test_one_job_or_one_part_compiles_nothing_ahead_unless_asked(tmp_path):
@@ -117,15 +123,24 @@ def test_a_failing_child_is_reported_and_the_parent_state_is_untouched(tmp_path)
         t = threading.Thread(target=lambda: got.update(compile_ahead(parts, jobs=2)))
         t.start()
         t.join()
+        stop = threading.Event()
+        other = threading.Thread(target=stop.wait)  # e.g. a Jupyter kernel's own threads
+        other.start()
+        beside = compile_ahead(parts, jobs=2)
+        stop.set()
+        other.join()
         print(json.dumps({"report": report, "state": state.tolist(),
-                          "thread": got["processes"], "compiled": is_compiled(tk.first)}))
+                          "thread": got["processes"], "beside": beside["processes"],
+                          "compiled": is_compiled(tk.first)}))
     ''')
     assert done.returncode == 0, done.stderr
     out = json.loads(done.stdout.splitlines()[-1])
     assert out["report"]["processes"] == 2
     assert out["report"]["failed"] == ["bad"]
     assert out["state"] == [0.0] * 4
-    assert out["thread"] == 0 and not out["compiled"]  # never from another thread
+    assert out["thread"] == 0  # never from another thread,
+    assert out["beside"] == 0  # nor beside another thread
+    assert not out["compiled"]
 
 
 def test_an_interrupted_parent_stops_and_reaps_its_children(tmp_path):
@@ -180,3 +195,23 @@ def test_the_spinner_shows_the_processes_compiling_ahead():
     text = stream.getvalue()
     assert f"{MESSAGE}: 2 processes" in text
     assert text.rstrip("\r").split("\r")[-1].strip() == ""
+
+
+def test_the_models_parts_name_the_kernels_a_step_calls_and_compile_them():
+    """Each model's parts run as a child would run them (here in this process, on models
+    thrown away afterwards), and their sentinel kernels are those a real step compiles, so
+    ``compile_ahead`` judges a warm cache right."""
+    from tests.coupling._flows import coupled, uniform_channel
+
+    log = {"name": "L", "shape": "cylinder", "length": 0.3, "radius": 0.03,
+           "density": 600.0, "x": 1.0, "y": 0.5}
+    spare = coupled(uniform_channel(0.2, 0.3), [dict(log)])
+    parts = spare.compile_parts()
+    assert [p.name for p in parts] == ["flow", "debris"]
+    for part in parts:
+        part.run()  # one step each, flow held still for the debris: no exception
+    model = coupled(uniform_channel(0.2, 0.3), [dict(log)])
+    model.time_step(model.max_time_step(0.8))  # a real step
+    for part in model.compile_parts():
+        assert all(len(k.overloads) > 0 for k in part.kernels), part.name
+    assert spare.flow.time_step is not model.flow.time_step  # the stub stayed on the spare
