@@ -22,7 +22,8 @@ process can differ from code loaded from the cache in the last bits, see
 process whose Numba thread pool has not started, with at least two cores free
 (``FLOTSIM_COMPILE_JOBS`` caps the processes; ``1`` compiles in the process itself, as
 before).  A child that fails costs nothing but time: whatever it did not compile, the parent
-compiles when it needs it.
+compiles when it needs it.  An interrupted parent stops and reaps its children; one that is
+killed takes them with it (``PR_SET_PDEATHSIG``).
 
 (This module defines no compiled function, so editing it does not invalidate the cache.)
 """
@@ -249,13 +250,32 @@ def _safe_to_fork() -> bool:
     return not getattr(parallel, "_is_initialized", True)
 
 
-def _child(part: CompilePart) -> None:
+#: the signals that stop a run (held off while a child is being forked and recorded)
+_STOPS = {signal.SIGINT, signal.SIGTERM}
+
+
+def _die_with(parent: int) -> None:
+    """Have the kernel send this process SIGTERM when its parent dies, however it dies
+    (Linux ``prctl(PR_SET_PDEATHSIG)``); exit at once if it is dead already."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # 1: PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # pragma: no cover - no prctl: the parent reaps us
+        pass
+    if os.getppid() != parent:
+        os._exit(1)
+
+
+def _child(part: CompilePart, parent: int) -> None:
     """The forked child: run ``part`` silently and exit without running any of the
-    parent's clean-up (``os._exit``)."""
+    parent's clean-up (``os._exit``); it dies with the parent (``kill -9`` included)."""
     code = 1
     try:
         signal.signal(signal.SIGINT, signal.SIG_DFL)
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOPS)  # blocked by the parent at fork
+        _die_with(parent)
         null = os.open(os.devnull, os.O_WRONLY)
         os.dup2(null, 1)
         os.dup2(null, 2)
@@ -326,11 +346,17 @@ def compile_ahead(parts: Sequence[CompilePart], jobs: int | None = None,
         while queue or running:
             while queue and len(running) < n_jobs:
                 part = queue.pop(0)
-                pid = os.fork()
-                if pid == 0:  # pragma: no cover - the child (exits in _child)
-                    _child(part)
-                running[pid] = part
-                began[pid] = time.perf_counter()
+                parent = os.getpid()
+                # Ctrl-C between the fork and the bookkeeping would lose a child: held off
+                signal.pthread_sigmask(signal.SIG_BLOCK, _STOPS)
+                try:
+                    pid = os.fork()
+                    if pid == 0:  # pragma: no cover - the child (exits in _child)
+                        _child(part, parent)
+                    running[pid] = part
+                    began[pid] = time.perf_counter()
+                finally:
+                    signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOPS)
                 report["processes"] += 1
                 if watch is not None:
                     watch.begin_ahead(len(running))

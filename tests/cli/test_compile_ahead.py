@@ -143,7 +143,8 @@ def test_a_failing_child_is_reported_and_the_parent_state_is_untouched(tmp_path)
     assert not out["compiled"]
 
 
-def test_an_interrupted_parent_stops_and_reaps_its_children(tmp_path):
+@pytest.mark.parametrize("how", ["SIGINT", "SIGKILL"])
+def test_an_interrupted_or_killed_parent_leaves_no_child(tmp_path, how):
     script = tmp_path / "sleepy.py"
     script.write_text(textwrap.dedent(f'''
         import os, sys, time
@@ -168,16 +169,29 @@ def test_an_interrupted_parent_stops_and_reaps_its_children(tmp_path):
             time.sleep(0.05)
         children = [int(p.read_text()) for p in tmp_path.glob("*.pid")]
         assert len(children) == 2
-        proc.send_signal(signal.SIGINT)  # to the parent only
+        proc.send_signal(getattr(signal, how))  # to the parent only
         out, _ = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert "interrupted" in out
-    for pid in children:  # stopped and reaped by the parent (no zombie left either)
-        with pytest.raises(ProcessLookupError):
-            os.kill(pid, 0)
+    if how == "SIGINT":
+        assert "interrupted" in out
+    deadline = time.monotonic() + 20  # a killed parent's children get SIGTERM from the kernel
+    alive = children
+    while alive and time.monotonic() < deadline:
+        alive = [pid for pid in children if _alive(pid)]
+        time.sleep(0.05)
+    assert not alive, (out, alive)  # stopped (and reaped by the parent when it could)
+
+
+def _alive(pid: int) -> bool:
+    """Running (a zombie has exited: it waits only for init, which may be slow, to reap it)."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except FileNotFoundError:
+        return False
+    return stat.rsplit(")", 1)[1].split()[0] != "Z"
 
 
 class _Terminal(io.StringIO):
