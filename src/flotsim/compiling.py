@@ -324,9 +324,9 @@ def compile_ahead(parts: Sequence[CompilePart], jobs: int | None = None,
     -------
     dict
         ``processes`` (0 when nothing was compiled ahead: fewer than ``minimum`` groups to
-        compile, one job, or forking not safe here), ``parts`` (their names), ``failed`` (names of
-        the parts whose process failed), ``seconds`` (wall clock) and ``part_seconds``
-        (wall clock of each part's process).
+        compile, one job, or forking not safe here), ``parts`` (their names), ``failed``
+        (names of the parts whose process failed), ``seconds`` (wall clock) and
+        ``part_seconds`` (wall clock of each part's process).
     """
     todo = [p for p in parts if not all(is_compiled(k) for k in p.kernels)]
     allowed = _jobs(jobs)
@@ -348,7 +348,7 @@ def compile_ahead(parts: Sequence[CompilePart], jobs: int | None = None,
                 part = queue.pop(0)
                 parent = os.getpid()
                 # Ctrl-C between the fork and the bookkeeping would lose a child: held off
-                signal.pthread_sigmask(signal.SIG_BLOCK, _STOPS)
+                mask = signal.pthread_sigmask(signal.SIG_BLOCK, _STOPS)
                 try:
                     pid = os.fork()
                     if pid == 0:  # pragma: no cover - the child (exits in _child)
@@ -356,7 +356,7 @@ def compile_ahead(parts: Sequence[CompilePart], jobs: int | None = None,
                     running[pid] = part
                     began[pid] = time.perf_counter()
                 finally:
-                    signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOPS)
+                    signal.pthread_sigmask(signal.SIG_SETMASK, mask)
                 report["processes"] += 1
                 if watch is not None:
                     watch.begin_ahead(len(running))
