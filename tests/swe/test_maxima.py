@@ -146,6 +146,80 @@ def test_maxima_equal_max_over_every_step_snapshot(tmp_path):
     assert np.isfinite(m["arrival_time"]).sum() > 20  # the front passed many cells
 
 
+def test_maxima_in_the_step_hold_every_state_and_leave_the_flow_alone():
+    """A 2D circular dam break on a bed at +250 m, stepped by a tracking model and an
+    identical untracking one in lockstep: the flows agree bitwise, and the maxima raised
+    inside the steps are the maxima over every step's state (computed here from the
+    states themselves), so the skipping of chunks that cannot rise misses nothing."""
+    from flotsim.grid import Grid
+    from flotsim.swe.maxima import MaximaTracker
+    from flotsim.swe.model import ShallowWaterModel
+
+    grid = Grid(0.0, 40.0, 0.0, 30.0, 0.25)
+    xx, yy = grid.centres()
+    bed = BED + 0.01 * xx
+    level = np.where((xx - 15.0) ** 2 + (yy - 14.0) ** 2 < 36.0, BED + 1.0, BED + 0.2)
+    level = np.maximum(level, bed)  # dry land east of x = 20 m
+    models = [ShallowWaterModel(grid, bed) for _ in range(2)]
+    for m in models:
+        m.set_state(level)
+    tracker = MaximaTracker(models[0], arrival_depth=0.05)
+    deepest = models[1].depth.copy()
+    fastest = np.zeros_like(deepest)
+    flux = np.zeros_like(deepest)
+    for _ in range(60):
+        dt = models[1].max_time_step(0.5)
+        for m in models:
+            m.time_step(dt)
+        h = models[1].depth
+        wet = h > models[1].parameters.dry_depth
+        qx, qy = models[1].discharge
+        q2 = qx ** 2 + qy ** 2
+        f = np.where(wet, q2 / np.where(wet, h, 1.0), 0.0)
+        np.maximum(deepest, h, out=deepest)
+        np.maximum(fastest, f / np.where(wet, h, 1.0), out=fastest)
+        np.maximum(flux, f, out=flux)
+    np.testing.assert_array_equal(models[0].level, models[1].level)
+    for tracked, untracked in zip(models[0].discharge, models[1].discharge, strict=True):
+        np.testing.assert_array_equal(tracked, untracked)
+    got = tracker.fields()
+    np.testing.assert_array_equal(got["max_depth"], deepest)
+    np.testing.assert_allclose(got["max_speed"] ** 2, fastest, rtol=1e-13, atol=0.0)
+    np.testing.assert_allclose(got["max_momentum_flux"], flux, rtol=1e-13, atol=0.0)
+    assert fastest.max() > 1.0 and (flux > 0.0).mean() > 0.3  # the flow spread and moved
+
+
+@pytest.mark.parametrize("which", ["speed", "flux", "depth"])
+def test_row_kernel_raises_a_rise_of_one_part_in_1e14(which):
+    """The test that lets a chunk be skipped has no division; it must still see the
+    smallest rise the exact comparison sees.  A row of 100 cells at their maxima, one of
+    which is raised by a relative 1e-14 in one quantity only: exactly that maximum moves,
+    to the exact value, and the times of other cells are not written."""
+    from flotsim.swe.kernels import raise_maxima_row
+
+    n = 100
+    rng = np.random.default_rng(3)
+    z = np.full(n, 250.0)
+    h = rng.uniform(0.1, 2.0, n)
+    e = z + h
+    h = e - z  # as the kernel sees it
+    a = rng.uniform(-1.0, 1.0, n)
+    b = rng.uniform(-1.0, 1.0, n)
+    mh, ms2, mf = h.copy(), np.zeros(n), np.zeros(n)
+    tm, ar = np.zeros(n), np.zeros(n)
+    raise_maxima_row(e, z, a, b, mh, ms2, mf, tm, ar, 0.0, 1e-6, 0.01)  # the state itself
+    exact = {"depth": mh.copy(), "speed": ms2.copy(), "flux": mf.copy()}
+    k = 57
+    target = {"depth": mh, "speed": ms2, "flux": mf}[which]
+    target[k] = exact[which][k] * (1.0 - 1e-14)
+    tm[:] = -1.0
+    raise_maxima_row(e, z, a, b, mh, ms2, mf, tm, ar, 9.0, 1e-6, 0.01)
+    assert target[k] == exact[which][k]
+    for name, got in (("depth", mh), ("speed", ms2), ("flux", mf)):
+        np.testing.assert_array_equal(got, exact[name])
+    assert (tm == -1.0).sum() == n - (which == "depth") and (tm[k] == 9.0) == (which == "depth")
+
+
 def test_maxima_can_be_switched_off_and_1d_has_profiles(tmp_path):
     case = loads(_dam_break(0.05, 0.1, 0.1, "maxima = false"))
     flotsim.run(case, out=tmp_path / "off", overwrite=True)

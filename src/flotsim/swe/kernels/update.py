@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from flotsim._jit import HOT, INLINE, MAX
@@ -141,6 +142,14 @@ def _finish_cells(j, i0, i1, state, num, friction, with_friction, per_cell, area
     return volume
 
 
+#: cells per chunk of :func:`raise_maxima_row` (32-64 were the fastest of 8-1000, measured)
+MAXIMA_CHUNK = 32
+#: ``|q|^2`` is inflated by this factor in the test of :func:`raise_maxima_row`, so that the
+#: test, free of divisions, holds wherever the exact comparison of its raising pass does
+#: (they differ by a few rounding errors, 1e-15 relative)
+_MARGIN = 1.0 + 1e-12
+
+
 @njit(**HOT)
 def raise_maxima_row(e, zr, a, b, mh, ms2, mf, tm, ar, t, h_dry, arrival_depth):
     """``M <- max(M, m(U))`` with ``m = h, |u|^2, h |u|^2`` (``u = q / h`` where ``h > h_dry``,
@@ -149,29 +158,48 @@ def raise_maxima_row(e, zr, a, b, mh, ms2, mf, tm, ar, t, h_dry, arrival_depth):
     of level ``e`` and bed ``zr`` (m, over the datum), discharges ``a, b`` (m^2/s) and the
     maxima ``mh, ms2, mf, tm, ar`` (see :class:`~flotsim.swe.kernels.bundles.Maxima`).
 
-    A branch-free (SIMD) pass raises the maximum squared speed and the momentum flux (one
-    division a cell, no square root) and counts the cells whose depth rose above its maximum;
-    only when there are some does a second branch-free pass raise the maximum depth and set
-    the time of the maximum and the arrival time.
+    The row is taken in chunks of :data:`MAXIMA_CHUNK` cells.  A branch-free (SIMD) test
+    that only reads, and has no division (``h > M_h``, ``|q|^2 > M_s h^2``,
+    ``|q|^2 > M_f h``), counts the chunk's cells where a maximum may rise; only in chunks
+    where some may does :func:`_raise_chunk` compare exactly and write, and only the
+    maxima that rose.  In most steps most chunks raise nothing, so their lines of the
+    maxima arrays are read but not dirtied: writing every cell (``M = max(M, m)``) cost
+    11-12 % of a 10^6-cell step, this 7-8 % (``benchmarks/bench_maxima.py``).
     """
-    n_up = 0
-    for i in range(e.shape[0]):
+    n = e.shape[0]
+    for lo in range(0, n, MAXIMA_CHUNK):
+        hi = min(n, lo + MAXIMA_CHUNK)
+        n_up = 0
+        for i in range(lo, hi):
+            h = e[i] - zr[i]
+            q2 = (a[i] * a[i] + b[i] * b[i]) * _MARGIN
+            wet = h > h_dry
+            n_up += (np.int64(h > mh[i]) + np.int64(wet & (q2 > ms2[i] * h * h))
+                     + np.int64(wet & (q2 > mf[i] * h)))
+        if n_up > 0:
+            _raise_chunk(e, zr, a, b, mh, ms2, mf, tm, ar, t, h_dry, arrival_depth, lo, hi)
+
+
+@njit(**HOT)
+def _raise_chunk(e, zr, a, b, mh, ms2, mf, tm, ar, t, h_dry, arrival_depth, lo, hi):
+    """The raising pass of :func:`raise_maxima_row` over cells ``lo .. hi - 1``: exact
+    comparisons, and a write only where a maximum rose."""
+    for i in range(lo, hi):
         h = e[i] - zr[i]
-        n_up += h > mh[i]
         rh = 1.0 / max(h, h_dry)
         q2 = a[i] * a[i] + b[i] * b[i]
         f = q2 * rh if h > h_dry else 0.0
-        ms2[i] = max(ms2[i], f * rh)
-        mf[i] = max(mf[i], f)
-    if n_up > 0:
-        for i in range(e.shape[0]):
-            h = e[i] - zr[i]
-            old = mh[i]
-            up = h > old
-            mh[i] = max(old, h)
-            tm[i] = t if up else tm[i]
-            arrived = up & (h > arrival_depth) & (old <= arrival_depth)
-            ar[i] = t if arrived else ar[i]
+        s2 = f * rh
+        if s2 > ms2[i]:
+            ms2[i] = s2
+        if f > mf[i]:
+            mf[i] = f
+        old = mh[i]
+        if h > old:
+            mh[i] = h
+            tm[i] = t
+            if h > arrival_depth and old <= arrival_depth:
+                ar[i] = t
 
 
 @njit(**INLINE)
