@@ -36,7 +36,7 @@ import sys
 import threading
 import time
 import warnings
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, TextIO
@@ -303,6 +303,41 @@ def _reap(children: dict[int, CompilePart], poll: float = 0.05) -> list[tuple[in
         time.sleep(poll)
 
 
+#: seconds a child has to exit after SIGTERM before it is sent SIGKILL
+STOP_WAIT = 5.0
+
+
+def _stop(children: Iterable[int], wait: float = STOP_WAIT) -> None:
+    """Stop and reap ``children`` (process ids): SIGTERM, then SIGKILL to any still running
+    after ``wait`` seconds, so that an interrupted parent can never hang on a child."""
+    left = set(children)
+    for pid in left:
+        try:
+            os.kill(pid, signal.SIGTERM)
+        except ProcessLookupError:
+            pass
+    deadline = time.monotonic() + wait
+    while left:
+        for pid in list(left):
+            try:
+                got, _ = os.waitpid(pid, os.WNOHANG)
+            except ChildProcessError:  # reaped already
+                got = pid
+            if got == pid:
+                left.discard(pid)
+        if not left:
+            return
+        if time.monotonic() > deadline:
+            break
+        time.sleep(0.02)
+    for pid in left:
+        try:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+        except (ProcessLookupError, ChildProcessError):
+            pass
+
+
 def compile_ahead(parts: Sequence[CompilePart], jobs: int | None = None,
                   minimum: int = 2) -> dict:
     """Compile the groups of kernels ``parts`` concurrently, one forked process each, into
@@ -368,12 +403,7 @@ def compile_ahead(parts: Sequence[CompilePart], jobs: int | None = None,
             if watch is not None:
                 watch.begin_ahead(len(running) + len(queue))
     finally:
-        for pid in running:  # interrupted (Ctrl-C): stop and reap the children
-            try:
-                os.kill(pid, signal.SIGTERM)
-                os.waitpid(pid, 0)
-            except (ProcessLookupError, ChildProcessError):
-                pass
+        _stop(running)  # interrupted (Ctrl-C): stop and reap the children
         if watch is not None:
             watch.begin_ahead(0)
     report["seconds"] = time.perf_counter() - start

@@ -152,7 +152,10 @@ def test_an_interrupted_or_killed_parent_leaves_no_child(tmp_path, how):
 
         def sleepy(tag):
             def run():
-                open(os.path.join({str(tmp_path)!r}, f"{{tag}}.pid"), "w").write(str(os.getpid()))
+                # written whole, then renamed: the test never reads a half-written file
+                path = os.path.join({str(tmp_path)!r}, f"{{tag}}")
+                open(path + ".tmp", "w").write(str(os.getpid()))
+                os.replace(path + ".tmp", path + ".pid")
                 time.sleep(120)
             return run
 
@@ -229,3 +232,24 @@ def test_the_models_parts_name_the_kernels_a_step_calls_and_compile_them():
     for part in model.compile_parts():
         assert all(len(k.overloads) > 0 for k in part.kernels), part.name
     assert spare.flow.time_step is not model.flow.time_step  # the stub stayed on the spare
+
+
+def test_a_child_that_ignores_sigterm_is_killed_and_reaped():
+    """The clean-up of an interrupted compile_ahead cannot hang on a child: one that
+    ignores SIGTERM gets SIGKILL after the wait, and is reaped (no zombie left)."""
+    from flotsim.compiling import _stop
+
+    code = ("import signal, sys, time; signal.signal(signal.SIGTERM, signal.SIG_IGN); "
+            "print('ready', flush=True); time.sleep(60)")
+    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == "ready"
+        t0 = time.monotonic()
+        _stop([child.pid], wait=0.5)
+        took = time.monotonic() - t0
+        assert 0.4 < took < 10.0
+        assert not Path(f"/proc/{child.pid}").exists()  # gone, reaped by _stop
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
