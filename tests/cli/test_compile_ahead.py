@@ -147,7 +147,10 @@ def test_a_failing_child_is_reported_and_the_parent_state_is_untouched(tmp_path)
 def test_an_interrupted_or_killed_parent_leaves_no_child(tmp_path, how):
     script = tmp_path / "sleepy.py"
     script.write_text(textwrap.dedent(f'''
-        import os, sys, time
+        import os, signal, sys, time
+        # Ctrl-C as at a terminal, whatever this process inherited from the test worker
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {{signal.SIGINT, signal.SIGTERM}})
         from flotsim.compiling import CompilePart, compile_ahead
 
         def sleepy(tag):
@@ -173,7 +176,11 @@ def test_an_interrupted_or_killed_parent_leaves_no_child(tmp_path, how):
         children = [int(p.read_text()) for p in tmp_path.glob("*.pid")]
         assert len(children) == 2
         proc.send_signal(getattr(signal, how))  # to the parent only
-        out, _ = proc.communicate(timeout=60)
+        try:
+            out, _ = proc.communicate(timeout=60)
+        except subprocess.TimeoutExpired:  # say what the parent was doing (signal masks)
+            status = Path(f"/proc/{proc.pid}/status").read_text()
+            raise AssertionError("the parent did not exit:\n" + status) from None
     finally:
         if proc.poll() is None:
             proc.kill()
