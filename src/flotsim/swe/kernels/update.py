@@ -164,7 +164,7 @@ def raise_maxima_row(e, zr, a, b, mh, ms2, mf, tm, ar, t, h_dry, arrival_depth):
     where some may does :func:`_raise_chunk` compare exactly and write, and only the
     maxima that rose.  In most steps most chunks raise nothing, so their lines of the
     maxima arrays are read but not dirtied: writing every cell (``M = max(M, m)``) cost
-    11-12 % of a 10^6-cell step, this 7-8 % (``benchmarks/bench_maxima.py``).
+    11-12 % of a 10^6-cell step, this 7-10 % (``benchmarks/bench_maxima.py``).
     """
     n = e.shape[0]
     for lo in range(0, n, MAXIMA_CHUNK):
