@@ -193,6 +193,7 @@ class ShallowWaterModel(Model):
         self.clipped_volume = 0.0  # m^3 added by clipping negative depths
         self._speed_ratio: float | None = None
         self._maxima = NO_MAXIMA  # see track_maxima
+        self._undo: tuple[np.ndarray, ...] | None = None  # see _positive_step
         self._bind_kernels()
 
     # ------------------------------------------------------------------ set-up
@@ -505,7 +506,12 @@ class ShallowWaterModel(Model):
         step that would take a cell below its bed is undone and made as two half steps (up to
         :attr:`CTU_HALVINGS` times).  Conservative and positivity preserving; the maxima are
         raised only with the states of the steps kept."""
-        saved = (self._eta.copy(), self._qx.copy(), self._qy.copy())
+        arrays = (self._eta, self._qx, self._qy)
+        if self._undo is None or self._undo[0].shape != self._eta.shape:
+            self._undo = tuple(np.empty_like(a) for a in arrays)
+        saved = self._undo  # the halves below overwrite it only after it was put back
+        for kept, arr in zip(saved, arrays, strict=True):
+            np.copyto(kept, arr)
         maxima = self._maxima
         self._maxima = NO_MAXIMA
         try:
@@ -514,8 +520,8 @@ class ShallowWaterModel(Model):
             self._maxima = maxima
         if (stats[:, 3].sum() > 0.0 and halvings < self.CTU_HALVINGS
                 and not stats[:, 4].sum() > 0):
-            for kept, arr in zip(saved, (self._eta, self._qx, self._qy), strict=True):
-                arr[...] = kept
+            for kept, arr in zip(saved, arrays, strict=True):
+                np.copyto(arr, kept)
             self.redone_steps += 1
             first = self._positive_step(0.5 * dt, halvings + 1)
             second = self._positive_step(0.5 * dt, halvings + 1)
@@ -676,7 +682,7 @@ class ShallowWaterModel(Model):
     #: attributes rebuilt from the case file, not part of a checkpoint
     CHECKPOINT_STATIC = ("grid", "parameters", "boundaries", "structures", "_faces",
                          "_kernels", "segments", "_conditions", "_state", "_friction",
-                         "_numerics", "_work", "_maxima")
+                         "_numerics", "_work", "_maxima", "_undo")
 
     def checkpoint_state(self) -> dict:
         """Every other attribute (padded state and sources with ghosts, clock, mass ledger,
