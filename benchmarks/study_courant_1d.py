@@ -10,13 +10,20 @@ The problem: a wet dam break on a flat frictionless bed, 10 m of water left of x
 fluxes.  For each cell size, limiter and Courant number it prints the L1 depth error (m)
 against Stoker's exact solution (:func:`flotsim.analytic.dambreak.stoker`) and the steps.
 
+With clawpack installed (optional, as in ``bench_time_to_solution.py``) it also runs PyClaw's
+1D wave-propagation step on the same problem (Roe solver with entropy fix, the same
+limiters applied to the waves, ``cfl_desired`` the Courant number, extrapolated ends): a
+Lax-Wendroff-type step with limited waves, for comparison with MUSCL-Hancock.
+
     python benchmarks/study_courant_1d.py [--dx 1.0 0.5] [--cfl 0.5 0.9 1.0]
-                                          [--limiter minmod mc superbee]
+                                          [--limiter minmod mc superbee] [--no-pyclaw]
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import tempfile
 
 import numpy as np
 
@@ -45,21 +52,67 @@ def l1_error(dx: float, cfl: float, limiter: str) -> tuple[float, int]:
     return float(np.mean(np.abs(model.depth[0] - exact))), model.steps
 
 
+def pyclaw_l1_error(dx: float, cfl: float, limiter: str) -> tuple[float, int] | None:
+    """:func:`l1_error` of PyClaw's 1D step, or None without clawpack (or that limiter)."""
+    try:
+        # PyClaw writes pyclaw.log into the working folder when imported and when it runs
+        with tempfile.TemporaryDirectory() as tmp, contextlib.chdir(tmp):
+            from clawpack import pyclaw, riemann
+    except ImportError:
+        return None
+    limiters = {"minmod": pyclaw.limiters.tvd.minmod, "mc": pyclaw.limiters.tvd.MC,
+                "superbee": pyclaw.limiters.tvd.superbee, "vanleer": pyclaw.limiters.tvd.vanleer}
+    if limiter not in limiters:
+        return None
+    solver = pyclaw.ClawSolver1D(riemann.shallow_roe_with_efix_1D)
+    solver.limiters = limiters[limiter]
+    solver.cfl_desired = cfl
+    solver.cfl_max = max(1.0, 1.05 * cfl)
+    solver.bc_lower[0] = pyclaw.BC.extrap
+    solver.bc_upper[0] = pyclaw.BC.extrap
+    x = pyclaw.Dimension(0.0, LENGTH, int(round(LENGTH / dx)), name="x")
+    domain = pyclaw.Domain([x])
+    state = pyclaw.State(domain, 2)
+    state.problem_data["grav"] = G
+    xc = state.grid.x.centers
+    state.q[0] = np.where(xc < DAM_X, H_LEFT, H_RIGHT)
+    state.q[1] = 0.0
+    claw = pyclaw.Controller()
+    claw.tfinal = END
+    claw.solution = pyclaw.Solution(state, domain)
+    claw.solver = solver
+    claw.output_format = None
+    claw.keep_copy = True
+    claw.num_output_times = 1
+    claw.verbosity = 0
+    with tempfile.TemporaryDirectory() as tmp, contextlib.chdir(tmp):
+        claw.run()
+    exact, _ = stoker(xc, END, h_left=H_LEFT, h_right=H_RIGHT, x0=DAM_X, g=G)
+    depth = claw.frames[-1].state.q[0]
+    return float(np.mean(np.abs(depth - exact))), int(solver.status["numsteps"])
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dx", type=float, nargs="+", default=[1.0, 0.5])
     parser.add_argument("--cfl", type=float, nargs="+", default=[0.5, 0.9, 1.0])
     parser.add_argument("--limiter", nargs="+", default=["minmod", "mc"])
+    parser.add_argument("--no-pyclaw", action="store_true")
     a = parser.parse_args()
     print(f"1D wet dam break {H_LEFT:g} | {H_RIGHT:g} m, t = {END:g} s, HLL: L1 depth error (m)")
-    print(f"{'dx':>6} {'limiter':>9} " + " ".join(f"{'cfl ' + str(c):>18}" for c in a.cfl))
+    print(f"{'code':>8} {'dx':>6} {'limiter':>9} "
+          + " ".join(f"{'cfl ' + str(c):>18}" for c in a.cfl))
+    runs = [("flotsim", l1_error)] + ([] if a.no_pyclaw else [("PyClaw", pyclaw_l1_error)])
     for dx in a.dx:
         for limiter in a.limiter:
-            cells = []
-            for cfl in a.cfl:
-                err, steps = l1_error(dx, cfl, limiter)
-                cells.append(f"{err:.3e} ({steps:4d})")
-            print(f"{dx:6.2f} {limiter:>9} " + " ".join(f"{c:>18}" for c in cells))
+            for code, run in runs:
+                cells = []
+                for cfl in a.cfl:
+                    out = run(dx, cfl, limiter)
+                    cells.append("-" if out is None else f"{out[0]:.3e} ({out[1]:4d})")
+                if any(c != "-" for c in cells):
+                    print(f"{code:>8} {dx:6.2f} {limiter:>9} "
+                          + " ".join(f"{c:>18}" for c in cells))
 
 
 if __name__ == "__main__":
