@@ -94,9 +94,10 @@ def test_every_kernel_compiles_with_its_bundles_and_row_kernels_give_the_step():
     s_state, _, _, s_work = _bundles(serial, dt, 1)
     ny, nx = state.ny, state.nx
     arrays = [np.zeros((ny, nx)) for _ in TRACKED]
-    arrays[0][:] = -1.0
-    arrays[3][:] = np.nan
-    arrays[4][:] = np.nan
+    arrays[0][:] = -1.0  # max_depth
+    arrays[3][:] = np.nan  # time_of_max_depth
+    arrays[4][:] = -1.0  # depth_at_time_of_max
+    arrays[5][:] = np.nan  # arrival_time
     maxima = kernels.Maxima(*arrays, t=dt, arrival_depth=0.01, on=True)
     kernels.step(state, num, friction, work, maxima)
     kernels.step_serial(s_state, num, friction, s_work, kernels.no_maxima())
@@ -106,14 +107,15 @@ def test_every_kernel_compiles_with_its_bundles_and_row_kernels_give_the_step():
     separate = [np.zeros((ny, nx)) for _ in TRACKED]
     separate[0][:] = -1.0
     separate[3][:] = np.nan
-    separate[4][:] = np.nan
+    separate[4][:] = -1.0
+    separate[5][:] = np.nan
     update_maxima_serial(s_state.eta, s_state.qx, s_state.qy, s_state.z, s_work.row_lo,
                          s_work.row_hi, dt, num.h_dry, 0.01, *separate)
     assert np.nanmax(arrays[0]) > 0.1
     # the row kernel itself: h = 2 m, q = (1, 0) m^2/s raise max h, |u|^2 = 0.25, h|u|^2 = 0.5
-    row = [np.array([v]) for v in (2.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, np.nan, np.nan)]
+    row = [np.array([v]) for v in (2.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, np.nan, 0.0, np.nan)]
     kernels.raise_maxima_row(*row, 3.0, 1e-6, 0.01)
-    assert [float(r[0]) for r in row[4:8]] == [2.0, 0.25, 0.5, 3.0] and row[8][0] == 3.0
+    assert [float(r[0]) for r in row[4:9]] == [2.0, 0.25, 0.5, 3.0, 2.0] and row[9][0] == 3.0
     for fused_array, separate_array in zip(arrays, separate, strict=True):
         np.testing.assert_array_equal(fused_array, separate_array)
 

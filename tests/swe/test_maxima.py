@@ -13,6 +13,7 @@ import flotsim
 from flotsim.analytic import ritter
 from flotsim.case.load import loads
 from flotsim.io.maxima import MAXIMA_VARIABLES
+from flotsim.swe.kernels.update import DEPTH_RESOLUTION
 
 G = 9.81
 H0 = 0.3
@@ -138,8 +139,19 @@ def test_maxima_equal_max_over_every_step_snapshot(tmp_path):
                                rtol=1e-12, atol=1e-14)
     t = f["time"].values
     wet = depth.max(axis=0) > 1e-6
-    t_max = np.where(wet, t[np.argmax(depth, axis=0)], np.nan)
+    # the time of the maximum: the last step whose depth rose more than DEPTH_RESOLUTION
+    # above the depth at the time recorded before
+    t_max = np.full(depth.shape[1:], np.nan)
+    at_t_max = np.full(depth.shape[1:], -1.0)
+    for k in range(len(t)):
+        moved = depth[k] > at_t_max + DEPTH_RESOLUTION
+        t_max[moved] = t[k]
+        at_t_max[moved] = depth[k][moved]
+    t_max[~wet] = np.nan
     np.testing.assert_array_equal(m["time_of_max_depth"], t_max)
+    got = np.argmax(t[:, None, None] == m["time_of_max_depth"].values[None], axis=0)
+    depth_then = np.take_along_axis(depth, got[None], axis=0)[0]
+    assert np.all(depth_then[wet] >= depth.max(axis=0)[wet] - DEPTH_RESOLUTION)
     above = depth > 0.05
     arrival = np.where(above.any(axis=0), t[np.argmax(above, axis=0)], np.nan)
     np.testing.assert_array_equal(m["arrival_time"], arrival)
@@ -206,18 +218,81 @@ def test_row_kernel_raises_a_rise_of_one_part_in_1e14(which):
     a = rng.uniform(-1.0, 1.0, n)
     b = rng.uniform(-1.0, 1.0, n)
     mh, ms2, mf = h.copy(), np.zeros(n), np.zeros(n)
-    tm, ar = np.zeros(n), np.zeros(n)
-    raise_maxima_row(e, z, a, b, mh, ms2, mf, tm, ar, 0.0, 1e-6, 0.01)  # the state itself
+    tm, htm, ar = np.zeros(n), h.copy(), np.zeros(n)
+    raise_maxima_row(e, z, a, b, mh, ms2, mf, tm, htm, ar, 0.0, 1e-6, 0.01)  # the state
     exact = {"depth": mh.copy(), "speed": ms2.copy(), "flux": mf.copy()}
     k = 57
     target = {"depth": mh, "speed": ms2, "flux": mf}[which]
     target[k] = exact[which][k] * (1.0 - 1e-14)
     tm[:] = -1.0
-    raise_maxima_row(e, z, a, b, mh, ms2, mf, tm, ar, 9.0, 1e-6, 0.01)
+    raise_maxima_row(e, z, a, b, mh, ms2, mf, tm, htm, ar, 9.0, 1e-6, 0.01)
     assert target[k] == exact[which][k]
     for name, got in (("depth", mh), ("speed", ms2), ("flux", mf)):
         np.testing.assert_array_equal(got, exact[name])
-    assert (tm == -1.0).sum() == n - (which == "depth") and (tm[k] == 9.0) == (which == "depth")
+    # a depth rise of 1e-14 m is far below DEPTH_RESOLUTION: no time is written
+    assert (tm == -1.0).all()
+
+
+def test_round_off_rises_do_not_move_the_time_of_the_maximum_depth():
+    """The depth of a cell rising in steps (bed at +250 m, depth 1.3 m): rises of one unit
+    in the last place of the level (round-off in still water) move the maximum depth but not
+    its time; a rise of 2e-9 m moves both; a slow rise of 0.6e-9 m a step moves the time
+    every second step, so that the depth at the recorded time stays within
+    DEPTH_RESOLUTION of the maximum."""
+    from flotsim.swe.kernels import raise_maxima_row
+
+    z = np.array([250.0])
+    e = z + 1.3
+    q = np.zeros(1)
+    mh, ms2, mf, tm, htm, ar = (np.array([v]) for v in (-1.0, 0.0, 0.0, np.nan, -1.0, np.nan))
+
+    def step(level, t):
+        e[0] = level
+        raise_maxima_row(e, z, q, q, mh, ms2, mf, tm, htm, ar, t, 1e-6, 0.01)
+
+    step(e[0], 0.0)
+    assert tm[0] == 0.0 and ar[0] == 0.0
+    for k in range(1, 4):  # one ulp of 251.3 m (5.7e-14 m) a step
+        step(np.nextafter(e[0], np.inf), float(k))
+    assert mh[0] > 1.3 and mh[0] - 1.3 < 1e-12 and tm[0] == 0.0
+    step(e[0] + 2e-9, 4.0)
+    assert tm[0] == 4.0 and htm[0] == mh[0]
+    times = []
+    for k in range(5, 11):
+        step(e[0] + 0.6e-9, float(k))
+        times.append(tm[0])
+        assert mh[0] - htm[0] <= DEPTH_RESOLUTION
+    assert times == [4.0, 6.0, 6.0, 8.0, 8.0, 10.0]
+
+
+def test_still_water_keeps_its_time_of_max_depth_while_a_wave_runs_elsewhere():
+    """A lake at rest over a bumpy bed at +250 m with a dam break in one corner, for 2 s.
+    Ahead of the wave the step's stencil carries round-off (a rise of one unit in the last
+    place of the level) a cell or two a step, faster than the water: there the maximum depth
+    moves by less than 1e-12 m, and its time must stay the start of the run, as it does
+    where nothing moved at all; where the wave ran, the time moves."""
+    from flotsim.grid import Grid
+    from flotsim.swe.maxima import MaximaTracker
+    from flotsim.swe.model import ShallowWaterModel
+
+    grid = Grid(0.0, 60.0, 0.0, 40.0, 0.5)
+    xx, yy = grid.centres()
+    bed = BED + 0.3 * np.sin(0.7 * xx) * np.cos(0.9 * yy) + 0.2 * np.sin(1.3 * yy + 0.4)
+    level = np.where((xx < 8.0) & (yy < 8.0), BED + 3.0, BED + 1.0)
+    model = ShallowWaterModel(grid, bed)
+    model.set_state(level)
+    start = model.depth.copy()
+    tracker = MaximaTracker(model)
+    while model.time < 2.0:
+        model.time_step(model.max_time_step(0.5))
+    got = tracker.fields()
+    rise = got["max_depth"] - start
+    t_max = got["time_of_max_depth"]
+    tiny = (rise > 0.0) & (rise < 1e-12)
+    assert tiny.sum() > 50  # round-off did raise the maximum depth of these cells ...
+    assert np.all(t_max[tiny] == 0.0)  # ... but not its time
+    assert np.all(t_max[rise == 0.0] == 0.0)
+    assert (rise > 0.1).sum() > 100 and np.all(t_max[rise > 0.1] > 0.0)  # the wave did
 
 
 def test_maxima_can_be_switched_off_and_1d_has_profiles(tmp_path):
@@ -246,6 +321,11 @@ def test_tracker_checkpoint_round_trip():
     assert again.arrival_depth == 0.02
     for name, a in tracker.fields().items():
         np.testing.assert_array_equal(again.fields()[name], a)
+    # a checkpoint from before depth_at_time_of_max was tracked: the maximum depth stands in
+    older = {k: v for k, v in state.items() if k != "depth_at_time_of_max"}
+    again.restore_state(older)
+    np.testing.assert_array_equal(again.arrays["depth_at_time_of_max"],
+                                  tracker.arrays["max_depth"])
     state["max_depth"][:] = 99.0  # a copy: the tracker keeps its own arrays
     assert tracker.arrays["max_depth"].max() < 1.0
 

@@ -11,8 +11,9 @@ variable                 dims      units       meaning
 ``max_level``            (y, x)    m           maximum water level (bed + max_depth)
 ``max_speed``            (y, x)    m s-1       maximum depth-averaged speed
 ``max_momentum_flux``    (y, x)    m3 s-2      maximum h |u|^2
-``time_of_max_depth``    (y, x)    s           first time the maximum depth was reached
-                                               (NaN where the cell stayed dry)
+``time_of_max_depth``    (y, x)    s           time the depth came within 1e-9 m of its
+                                               maximum (round-off rises do not move it;
+                                               NaN where the cell stayed dry)
 ``arrival_time``         (y, x)    s           first time the depth exceeded the global
                                                attribute ``arrival_depth`` (m); NaN where never
 =======================  ========  ==========  =================================================

@@ -2,7 +2,9 @@
 
 :class:`MaximaTracker` keeps, for every cell of a :class:`~flotsim.swe.model.ShallowWaterModel`:
 
-- the maximum depth ``h`` (m) and the first time it was reached (s);
+- the maximum depth ``h`` (m) and the time it was reached (s): the time at which the depth
+  came within :data:`~flotsim.swe.kernels.update.DEPTH_RESOLUTION` (1e-9 m) of its maximum,
+  so that round-off rises in still water (1e-16 to 1e-13 m) do not move it;
 - the maximum speed ``|u|`` (m/s) and momentum flux ``h |u|^2`` (m^3/s^2);
 - the arrival time: the first time the depth exceeded ``arrival_depth`` (m).
 
@@ -40,7 +42,7 @@ from flotsim.swe.kernels.update import raise_maxima_row
 
 @njit(cache=True, parallel=True, fastmath=FAST, error_model="numpy")
 def update_maxima(eta, qx, qy, z, row_lo, row_hi, t, h_dry, arrival_depth, max_h, max_speed2,
-                  max_flux, t_max, arrival):
+                  max_flux, t_max, h_t_max, arrival):
     """Raise the maxima with the current state (in place).
 
     Parameters
@@ -55,10 +57,10 @@ def update_maxima(eta, qx, qy, z, row_lo, row_hi, t, h_dry, arrival_depth, max_h
         Time of the state (s).
     h_dry, arrival_depth : float
         Dry depth (m) and arrival threshold (m).
-    max_h, max_speed2, max_flux, t_max, arrival : (ny, nx) float64
+    max_h, max_speed2, max_flux, t_max, h_t_max, arrival : (ny, nx) float64
         Maximum depth (m), squared speed (m^2/s^2), momentum flux (m^3/s^2), time of the
-        maximum depth (s) and arrival time (s, NaN until the depth first exceeds
-        ``arrival_depth``); updated in place.
+        maximum depth (s) and the depth then (m), arrival time (s, NaN until the depth first
+        exceeds ``arrival_depth``); updated in place.
     """
     ny2, nx2 = eta.shape
     nx = nx2 - 2
@@ -69,8 +71,8 @@ def update_maxima(eta, qx, qy, z, row_lo, row_hi, t, h_dry, arrival_depth, max_h
             raise_maxima_row(eta[j, i0:i1 + 1], z[j, i0:i1 + 1], qx[j, i0:i1 + 1],
                              qy[j, i0:i1 + 1], max_h[k, i0 - 1:i1],
                              max_speed2[k, i0 - 1:i1], max_flux[k, i0 - 1:i1],
-                             t_max[k, i0 - 1:i1], arrival[k, i0 - 1:i1], t, h_dry,
-                             arrival_depth)
+                             t_max[k, i0 - 1:i1], h_t_max[k, i0 - 1:i1],
+                             arrival[k, i0 - 1:i1], t, h_dry, arrival_depth)
 
 
 update_maxima_serial = _serial_twin(update_maxima, "update_maxima_serial")
@@ -84,7 +86,7 @@ def maxima_kernel(cells: int):
 
 #: names of the per-cell arrays, in the order of :func:`update_maxima`
 TRACKED = ("max_depth", "max_speed_squared", "max_momentum_flux", "time_of_max_depth",
-           "arrival_time")
+           "depth_at_time_of_max", "arrival_time")
 
 
 class MaximaTracker:
@@ -106,7 +108,9 @@ class MaximaTracker:
     arrays : dict of (ny, nx) float64
         ``max_depth`` (m), ``max_speed_squared`` (m^2/s^2: the square root is taken once,
         in :meth:`fields`), ``max_momentum_flux`` (m^3/s^2),
-        ``time_of_max_depth`` (s), ``arrival_time`` (s, NaN where not arrived yet).
+        ``time_of_max_depth`` (s), ``depth_at_time_of_max`` (m, the depth then: within
+        :data:`~flotsim.swe.kernels.update.DEPTH_RESOLUTION` of ``max_depth``),
+        ``arrival_time`` (s, NaN where not arrived yet).
     """
 
     def __init__(self, flow: Any, arrival_depth: float = 0.01):
@@ -117,6 +121,7 @@ class MaximaTracker:
         ny, nx = flow.grid.ny, flow.grid.nx
         self.arrays = {name: np.zeros((ny, nx)) for name in TRACKED}
         self.arrays["max_depth"][:] = -1.0  # below any depth: the first state is recorded
+        self.arrays["depth_at_time_of_max"][:] = -1.0
         self.arrays["time_of_max_depth"][:] = np.nan
         self.arrays["arrival_time"][:] = np.nan
         self._kernel = maxima_kernel(flow.grid.cells)
@@ -135,7 +140,7 @@ class MaximaTracker:
         self._kernel(f._eta, f._qx, f._qy, f._z, row_lo, row_hi, float(f.time),
                      f.parameters.dry_depth, self.arrival_depth, a["max_depth"],
                      a["max_speed_squared"], a["max_momentum_flux"], a["time_of_max_depth"],
-                     a["arrival_time"])
+                     a["depth_at_time_of_max"], a["arrival_time"])
 
     def fields(self) -> dict[str, np.ndarray]:
         """The maxima as written to ``maxima.nc``, each (ny, nx) float64.
@@ -162,7 +167,14 @@ class MaximaTracker:
         return state
 
     def restore_state(self, state: dict[str, Any]) -> None:
-        """Continue from a :meth:`checkpoint_state` of a tracker on the same grid."""
+        """Continue from a :meth:`checkpoint_state` of a tracker on the same grid.
+
+        A checkpoint written before ``depth_at_time_of_max`` was tracked takes the maximum
+        depth for it (the time of the maximum then moves with the next rise of more than
+        :data:`~flotsim.swe.kernels.update.DEPTH_RESOLUTION`).
+        """
+        state = dict(state)
+        state.setdefault("depth_at_time_of_max", state["max_depth"])
         for name in TRACKED:
             arr = np.asarray(state[name], dtype=np.float64)
             if arr.shape != self.arrays[name].shape:

@@ -534,7 +534,7 @@ class ShallowWaterModel(Model):
             raise_all(self._eta, self._qx, self._qy, self._z, work.row_lo, work.row_hi,
                       float(self.time), self.parameters.dry_depth, maxima.arrival_depth,
                       maxima.max_h, maxima.max_speed2, maxima.max_flux, maxima.t_max,
-                      maxima.arrival)
+                      maxima.h_t_max, maxima.arrival)
         return out
 
     def _finish_step(self, dt: float, stats: np.ndarray) -> StepStats:
@@ -636,8 +636,8 @@ class ShallowWaterModel(Model):
         ----------
         arrays : mapping of (ny, nx) float64 arrays, or None
             ``max_depth``, ``max_speed_squared``, ``max_momentum_flux``,
-            ``time_of_max_depth`` and ``arrival_time`` (:data:`flotsim.swe.maxima.TRACKED`),
-            raised in place; None stops the tracking.
+            ``time_of_max_depth``, ``depth_at_time_of_max`` and ``arrival_time``
+            (:data:`flotsim.swe.maxima.TRACKED`), raised in place; None stops the tracking.
         arrival_depth : float
             Depth (m) whose first exceedance is the arrival time.
         """

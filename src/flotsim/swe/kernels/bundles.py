@@ -180,10 +180,12 @@ class Maxima(NamedTuple):
     """Per-cell maxima raised by the step with its new state (``maxima.nc``; see
     :mod:`flotsim.swe.maxima`), while the updated rows are in cache.
 
-    max_h, max_speed2, max_flux, t_max, arrival : (ny, nx) float64 -- maximum depth (m),
-        squared speed (m^2/s^2), momentum flux h |u|^2 (m^3/s^2), time of the maximum depth
-        (s) and arrival time (s, NaN until the depth first exceeds ``arrival_depth``); raised
-        in place, unpadded (cell ``[j, i]`` of the padded state is ``[j - 1, i - 1]``)
+    max_h, max_speed2, max_flux, t_max, h_t_max, arrival : (ny, nx) float64 -- maximum
+        depth (m), squared speed (m^2/s^2), momentum flux h |u|^2 (m^3/s^2), time of the
+        maximum depth (s) and the depth then (m; see
+        :data:`flotsim.swe.kernels.update.DEPTH_RESOLUTION`), arrival time (s, NaN until the
+        depth first exceeds ``arrival_depth``); raised in place, unpadded (cell ``[j, i]`` of
+        the padded state is ``[j - 1, i - 1]``)
     t : float -- time of the new state (s)
     arrival_depth : float -- depth (m) whose first exceedance is the arrival time
     on : bool -- whether to raise them (False: the arrays are unused stand-ins)
@@ -193,6 +195,7 @@ class Maxima(NamedTuple):
     max_speed2: np.ndarray
     max_flux: np.ndarray
     t_max: np.ndarray
+    h_t_max: np.ndarray
     arrival: np.ndarray
     t: float
     arrival_depth: float
@@ -202,4 +205,4 @@ class Maxima(NamedTuple):
 def no_maxima() -> Maxima:
     """A :class:`Maxima` that the step ignores (``on`` False, 1 x 1 stand-in arrays)."""
     a = np.zeros((1, 1))
-    return Maxima(a, a, a, a, a, 0.0, 0.0, False)
+    return Maxima(a, a, a, a, a, a, 0.0, 0.0, False)

@@ -148,15 +148,21 @@ MAXIMA_CHUNK = 32
 #: test, free of divisions, holds wherever the exact comparison of its raising pass does
 #: (they differ by a few rounding errors, 1e-15 relative)
 _MARGIN = 1.0 + 1e-12
+#: depth (m) by which a cell's depth must rise above the depth at its recorded time of the
+#: maximum to move that time: round-off in still water (one unit in the last place of the
+#: level, 1e-16 to 1e-13 m) does not move it, any physical rise does.  The time of the
+#: maximum depth is so the time at which the depth came within this of its maximum.
+DEPTH_RESOLUTION = 1e-9
 
 
 @njit(**HOT)
-def raise_maxima_row(e, zr, a, b, mh, ms2, mf, tm, ar, t, h_dry, arrival_depth):
+def raise_maxima_row(e, zr, a, b, mh, ms2, mf, tm, htm, ar, t, h_dry, arrival_depth):
     """``M <- max(M, m(U))`` with ``m = h, |u|^2, h |u|^2`` (``u = q / h`` where ``h > h_dry``,
-    else 0); where the depth rose, the time of the maximum ``<- t`` and, on its first rise
-    above ``arrival_depth``, the arrival time ``<- t``.  One row: 1D views of equal length
-    of level ``e`` and bed ``zr`` (m, over the datum), discharges ``a, b`` (m^2/s) and the
-    maxima ``mh, ms2, mf, tm, ar`` (see :class:`~flotsim.swe.kernels.bundles.Maxima`).
+    else 0); where the depth rose more than :data:`DEPTH_RESOLUTION` above the depth ``htm``
+    at the time of the maximum, that time ``tm <- t`` and ``htm <- h``; on the depth's first
+    rise above ``arrival_depth``, the arrival time ``<- t``.  One row: 1D views of equal
+    length of level ``e`` and bed ``zr`` (m, over the datum), discharges ``a, b`` (m^2/s) and
+    the maxima ``mh, ms2, mf, tm, htm, ar`` (see :class:`~flotsim.swe.kernels.bundles.Maxima`).
 
     The row is taken in chunks of :data:`MAXIMA_CHUNK` cells.  A branch-free (SIMD) test
     that only reads, and has no division (``h > M_h``, ``|q|^2 > M_s h^2``,
@@ -177,11 +183,12 @@ def raise_maxima_row(e, zr, a, b, mh, ms2, mf, tm, ar, t, h_dry, arrival_depth):
             n_up += (np.int64(h > mh[i]) + np.int64(wet & (q2 > ms2[i] * h * h))
                      + np.int64(wet & (q2 > mf[i] * h)))
         if n_up > 0:
-            _raise_chunk(e, zr, a, b, mh, ms2, mf, tm, ar, t, h_dry, arrival_depth, lo, hi)
+            _raise_chunk(e, zr, a, b, mh, ms2, mf, tm, htm, ar, t, h_dry, arrival_depth, lo,
+                         hi)
 
 
 @njit(**HOT)
-def _raise_chunk(e, zr, a, b, mh, ms2, mf, tm, ar, t, h_dry, arrival_depth, lo, hi):
+def _raise_chunk(e, zr, a, b, mh, ms2, mf, tm, htm, ar, t, h_dry, arrival_depth, lo, hi):
     """The raising pass of :func:`raise_maxima_row` over cells ``lo .. hi - 1``: exact
     comparisons, and a write only where a maximum rose."""
     for i in range(lo, hi):
@@ -197,7 +204,9 @@ def _raise_chunk(e, zr, a, b, mh, ms2, mf, tm, ar, t, h_dry, arrival_depth, lo, 
         old = mh[i]
         if h > old:
             mh[i] = h
-            tm[i] = t
+            if h > htm[i] + DEPTH_RESOLUTION:
+                tm[i] = t
+                htm[i] = h
             if h > arrival_depth and old <= arrival_depth:
                 ar[i] = t
 
@@ -209,7 +218,8 @@ def _raise_maxima(j, i0, i1, state, num, maxima):
     raise_maxima_row(state.eta[j, i0:i1], state.z[j, i0:i1], state.qx[j, i0:i1],
                      state.qy[j, i0:i1], maxima.max_h[k, i0 - 1:i1 - 1],
                      maxima.max_speed2[k, i0 - 1:i1 - 1], maxima.max_flux[k, i0 - 1:i1 - 1],
-                     maxima.t_max[k, i0 - 1:i1 - 1], maxima.arrival[k, i0 - 1:i1 - 1],
+                     maxima.t_max[k, i0 - 1:i1 - 1], maxima.h_t_max[k, i0 - 1:i1 - 1],
+                     maxima.arrival[k, i0 - 1:i1 - 1],
                      maxima.t, num.h_dry, maxima.arrival_depth)
 
 
