@@ -41,14 +41,15 @@ def reference_stage(r: np.ndarray) -> np.ndarray:
     return np.interp(r, r_ref[order], ref.iloc[:, 1].to_numpy()[order])
 
 
-def radial_run(dx: float, cfl: float, limiter: str, scheme: str | None):
+def radial_run(dx: float, cfl: float, limiter: str, scheme: str | None,
+               riemann: str = "hllc"):
     """Run the wet circular dam break to t = 2 s; returns (model, steps, wall seconds (with
     the per-step maximum, a whole-grid pass), highest level over the run (m))."""
     grid = Grid(-100.0, 100.0, -100.0, 100.0, dx)
     xx, yy = grid.centres()
     kw = {} if scheme is None else {"scheme": scheme}
     model = ShallowWaterModel(grid, np.zeros((grid.ny, grid.nx)),
-                              SWEParameters(limiter=limiter, **kw))
+                              SWEParameters(limiter=limiter, riemann=riemann, **kw))
     model.set_state(np.where(np.hypot(xx, yy) <= 50.0, 10.0, 1.0))
     peak = [float(model.level.max())]
     start = time.perf_counter()
@@ -78,21 +79,23 @@ def main() -> None:
     parser.add_argument("--limiter", nargs="+", default=["minmod", "mc"])
     parser.add_argument("--scheme", nargs="+", default=[None],
                         help="SWEParameters.scheme values (default: the model's default)")
+    parser.add_argument("--riemann", nargs="+", default=["hllc"],
+                        help="SWEParameters.riemann values (hll, hllc, roe)")
     args = parser.parse_args()
-    print(f"{'scheme':>8} {'limiter':>7} {'cfl':>4} {'axis':>7} {'diagonal':>8} "
+    print(f"{'scheme':>8} {'riemann':>7} {'limiter':>8} {'cfl':>4} {'axis':>7} {'diagonal':>8} "
           f"{'axis vs diag':>12} {'ratio':>6} {'max level':>9} {'steps':>5} {'wall s':>6}")
-    for scheme in args.scheme:
-        for limiter in args.limiter:
-            for cfl in args.cfl:
-                try:
-                    model, steps, wall, peak = radial_run(args.dx, cfl, limiter, scheme)
-                    e = ray_errors(model)
-                except Exception as exc:  # a blow-up is a result here
-                    print(f"{scheme or 'default':>8} {limiter:>7} {cfl:4.2f}  failed: {exc}")
-                    continue
-                print(f"{scheme or 'default':>8} {limiter:>7} {cfl:4.2f} {e['axis']:7.4f} "
-                      f"{e['diagonal']:8.4f} {e['axis_vs_diag']:12.4f} {e['ratio']:6.2f} "
-                      f"{peak:9.3f} {steps:5d} {wall:6.2f}")
+    runs = [(s, r, lim, c) for s in args.scheme for r in args.riemann for lim in args.limiter
+            for c in args.cfl]
+    for scheme, riemann, limiter, cfl in runs:
+        name = f"{scheme or 'default':>8} {riemann:>7} {limiter:>8} {cfl:4.2f}"
+        try:
+            model, steps, wall, peak = radial_run(args.dx, cfl, limiter, scheme, riemann)
+            e = ray_errors(model)
+        except Exception as exc:  # a blow-up is a result here
+            print(f"{name}  failed: {exc}")
+            continue
+        print(f"{name} {e['axis']:7.4f} {e['diagonal']:8.4f} {e['axis_vs_diag']:12.4f} "
+              f"{e['ratio']:6.2f} {peak:9.3f} {steps:5d} {wall:6.2f}")
 
 
 if __name__ == "__main__":

@@ -3,6 +3,8 @@
     python benchmarks/seaside_schemes.py [--data DIR] [--schemes unsplit ctu split]
                                          [--cell 0.1] [--fine 0.05] [--no-fine]
 
+A scheme may name its Riemann solver after a ``+`` (``split+roe``; default HLLC).
+
 Issue 12 asks whether a scheme at a Courant number of 0.9 can replace the unsplit step at
 0.5 without losing a validation figure.  At Seaside the figures are normalised RMS errors
 (Park et al. 2013) against measurements, which hold the model's own error (the
@@ -59,9 +61,11 @@ def distance(run: nthmp.SeasideResult, ref: nthmp.SeasideResult, gauge: str,
     return nthmp.nrmse(np.interp(t[keep], tr, v), r[keep])
 
 
-def _run(folder: Path, cell: float, scheme: str) -> tuple[nthmp.SeasideResult, float]:
+def _run(folder: Path, cell: float, spec: str) -> tuple[nthmp.SeasideResult, float]:
+    """The Seaside run of ``spec`` (``scheme`` or ``scheme+riemann``) and its wall time."""
+    scheme, _, riemann = spec.partition("+")
     start = time.perf_counter()
-    res = nthmp.run_seaside(folder, cell, scheme=scheme)
+    res = nthmp.run_seaside(folder, cell, scheme=scheme, riemann=riemann or None)
     return res, time.perf_counter() - start
 
 
@@ -88,7 +92,7 @@ def main() -> None:
         for cell, into in grids:
             res, wall = _run(folder, cell, scheme)
             into[scheme] = res
-            label = f"{scheme} (cfl {DEFAULT_CFL[scheme]}), {cell * 100:g} cm"
+            label = f"{scheme} (cfl {DEFAULT_CFL[scheme.partition('+')[0]]}), {cell * 100:g} cm"
             print(f"{label:28s} {res.steps:6d} {res.redone:6d} {wall:7.1f}", flush=True)
 
     print(f"\nNRMSE against the measurements, 20-40 s, {a.cell * 100:g} cm (validation "

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flotsim.swe.kernels.riemann import RIEMANN_SOLVERS, hll_face_flux, wall_momentum_flux
+from flotsim.swe.kernels.riemann import RIEMANN_SOLVERS, face_flux, wall_momentum_flux
 
 G = 9.81
 SOLVERS = sorted(set(RIEMANN_SOLVERS.values()))
@@ -25,7 +25,7 @@ def _random_states(n, seed, datum=250.0):
 
 
 def _flux(args, solver):
-    return np.array([hll_face_flux(*(a[k] for a in args), G, solver)
+    return np.array([face_flux(*(a[k] for a in args), G, solver)
                      for k in range(args[0].shape[0])])
 
 
@@ -39,7 +39,7 @@ def test_consistency(solver, datum):
         z = datum + rng.uniform(-1, 1)
         eta = z + h
         un, ut = rng.normal(0, 3, 2)
-        f0, f1, f2, *_ = hll_face_flux(h, eta, un, ut, z, h, eta, un, ut, z, G, solver)
+        f0, f1, f2, *_ = face_flux(h, eta, un, ut, z, h, eta, un, ut, z, G, solver)
         scale = 1.0 + abs(eta) ** 2
         assert abs(f0 - un * h) <= 1e-12 * (1 + abs(un * h))
         assert abs(f1 - (un * un * h + 0.5 * G * (eta * eta - 2 * eta * z))) <= 1e-12 * G * scale
@@ -75,7 +75,7 @@ def test_lake_at_rest_per_face(solver):
             h_r = max(eta - z_r, 0.0)
             e_l = z_l + h_l
             e_r = z_r + h_r
-            f0, f1, f2, els, ers, zf = hll_face_flux(h_l, e_l, 0.0, 0.0, z_l, h_r, e_r, 0.0,
+            f0, f1, f2, els, ers, zf = face_flux(h_l, e_l, 0.0, 0.0, z_l, h_r, e_r, 0.0,
                                                      0.0, z_r, G, solver)
             assert f0 == 0.0 and f2 == 0.0
             assert els == ers
@@ -93,9 +93,9 @@ def test_positivity_of_the_depth(solver):
     z = 250.0
     worst = np.inf
     for k in range(n):
-        west = hll_face_flux(h[k, 0], z + h[k, 0], u[k, 0], 0.0, z, h[k, 1], z + h[k, 1],
+        west = face_flux(h[k, 0], z + h[k, 0], u[k, 0], 0.0, z, h[k, 1], z + h[k, 1],
                              u[k, 1], 0.0, z, G, solver)[0]
-        east = hll_face_flux(h[k, 1], z + h[k, 1], u[k, 1], 0.0, z, h[k, 2], z + h[k, 2],
+        east = face_flux(h[k, 1], z + h[k, 1], u[k, 1], 0.0, z, h[k, 2], z + h[k, 2],
                              u[k, 2], 0.0, z, G, solver)[0]
         speed = np.max(np.abs(u[k]) + 2.0 * np.sqrt(G * h[k]))
         if speed == 0.0:

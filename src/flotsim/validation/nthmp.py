@@ -269,15 +269,15 @@ def monai_case(ctx: Context) -> list[Metric]:
 
 # --------------------------------------------------------------------------- Seaside
 def seaside_model(folder: Path, cell: float = 0.1, manning: float = SEASIDE_MANNING,
-                  lag: float = SEASIDE_FORCING_LAG, scheme: str | None = None
-                  ) -> ShallowWaterModel:
+                  lag: float = SEASIDE_FORCING_LAG, scheme: str | None = None,
+                  riemann: str | None = None) -> ShallowWaterModel:
     """The Seaside set-up (forcing option 2 of the data README): the 5 cm basin grid
     ``seaside_full_elevation_5cm.asc`` from x = 5 m (block means of ``cell / 0.05`` cells),
     buildings as high bed, the incident wave ``incident_wave_x5m.csv`` + 0.97 m at the west
     side (characteristic side, shifted ``lag`` s earlier, default
     :data:`SEASIDE_FORCING_LAG`), walls on the other sides, still water at 0.97 m seaward of
-    the lidar edge (x < 32.5 m), the town dry.  ``scheme``: the 2D step
-    (:class:`~flotsim.swe.model.SWEParameters`; None: its default)."""
+    the lidar edge (x < 32.5 m), the town dry.  ``scheme``, ``riemann``: the 2D step and the
+    Riemann solver (:class:`~flotsim.swe.model.SWEParameters`; None: its default)."""
     raster = read_grid_values(folder / "seaside_full_elevation_5cm.asc")
     k = int(round(cell / raster.cellsize))
     if k < 1 or abs(k * raster.cellsize - cell) > 1e-9:
@@ -291,8 +291,8 @@ def seaside_model(folder: Path, cell: float = 0.1, manning: float = SEASIDE_MANN
     grid = Grid(x0, x0 + nx * cell, y0, y0 + ny * cell, cell)
     t, eta = read_time_series(folder / "incident_wave_x5m.csv", "eta_m", SEASIDE_STILL)
     west = Boundary("wave", t - lag, eta, still_level=SEASIDE_STILL)
-    params = (SWEParameters(manning=manning) if scheme is None
-              else SWEParameters(manning=manning, scheme=scheme))
+    chosen = {k: v for k, v in (("scheme", scheme), ("riemann", riemann)) if v is not None}
+    params = SWEParameters(manning=manning, **chosen)
     model = ShallowWaterModel(grid, bed, params, {"west": west})
     xx, _ = grid.centres()
     model.set_state(np.where(xx < 32.5, SEASIDE_STILL, bed))
@@ -335,11 +335,11 @@ class SeasideResult:
 
 def run_seaside(folder: Path, cell: float = 0.1, cfl: float | None = None,
                 manning: float = SEASIDE_MANNING, lag: float = SEASIDE_FORCING_LAG,
-                scheme: str | None = None) -> SeasideResult:
+                scheme: str | None = None, riemann: str | None = None) -> SeasideResult:
     """Run the Seaside set-up to 40 s, recording every gauge of the data set (``cfl``: the
-    model's default Courant number when None; ``scheme``: the 2D step, the default when
-    None)."""
-    model = seaside_model(folder, cell, manning, lag, scheme)
+    model's default Courant number when None; ``scheme``, ``riemann``: the 2D step and the
+    Riemann solver, the defaults when None)."""
+    model = seaside_model(folder, cell, manning, lag, scheme, riemann)
     cfl = model.default_cfl if cfl is None else cfl
     table = seaside_gauges(folder)
     rec = PointSeries.at(model, table[["x_m", "y_m"]].to_numpy(dtype=float))

@@ -87,7 +87,9 @@ from flotsim.swe.kernels.predictor import PREDICTORS, _velocity, predict_row, pr
 from flotsim.swe.kernels.riemann import (
     RIEMANN_SOLVERS,
     Riemann,
+    face_flux,
     hll_face_flux,
+    roe_face_flux,
     wall_momentum_flux,
 )
 from flotsim.swe.kernels.sources import _outflow_bed, bed_slope_source, friction_factor
@@ -109,7 +111,8 @@ __all__ = [
     "PRESCRIBED", "P_H", "P_HY", "P_SXH", "P_SXU", "P_SXV", "P_SXZ", "P_SYH", "P_SYU", "P_SYV",
     "P_SYZ", "P_U", "P_UY", "P_V", "P_VY", "RIEMANN_SOLVERS", "Riemann", "SERIAL_CELLS", "SOLID",
     "SWEEP_X", "SWEEP_Y", "StepWork", "TRANSMISSIVE", "UNSPLIT", "bed_slope_source",
-    "default_blocks", "friction_factor", "hll_face_flux", "limited_difference", "no_maxima",
+    "default_blocks", "face_flux", "friction_factor", "hll_face_flux", "limited_difference",
+    "no_maxima", "roe_face_flux",
     "PREDICTORS", "STEPS", "STEPS_SERIAL", "VARIANTS", "predict_row", "predictor_loop",
     "raise_maxima_row", "step", "step_serial", "step_variant", "step_work", "update_row",
     "wall_momentum_flux", "wave_speed_ratio", "wave_speed_ratio_serial", "x_faces", "y_faces",

@@ -45,7 +45,13 @@ from flotsim.swe.kernels.bundles import (
     SOLID,
     TRANSMISSIVE,
 )
-from flotsim.swe.kernels.riemann import hll_face_flux, wall_momentum_flux
+from flotsim.swe.kernels.riemann import (
+    ROE,
+    face_flux,
+    hll_face_flux,
+    roe_face_flux,
+    wall_momentum_flux,
+)
 from flotsim.swe.kernels.sources import _outflow_bed
 
 
@@ -92,8 +98,8 @@ def _face(kinds, beds, PL, l, PR, r, slopes, num, d):
     u_r = PR[vn][r] - PR[sn][r]
     v_r = PR[vt][r] - PR[st][r]
     if ka == FLUID and kb == FLUID:
-        f0, f1, f2, el, er, zf = hll_face_flux(h_l, h_l + z_l, u_l, v_l, z_l,
-                                               h_r, h_r + z_r, u_r, v_r, z_r, g, riemann)
+        f0, f1, f2, el, er, zf = face_flux(h_l, h_l + z_l, u_l, v_l, z_l,
+                                           h_r, h_r + z_r, u_r, v_r, z_r, g, riemann)
         hf = 0.5 * (PL[ph][l] + PR[ph][r])
         f1 -= viscosity * hf * (PR[vn][r] - PL[vn][l]) / d
         f2 -= viscosity * hf * (PR[vt][r] - PL[vt][l]) / d
@@ -110,8 +116,8 @@ def _face(kinds, beds, PL, l, PR, r, slopes, num, d):
             p = 0.5 * g * (e_l * e_l - 2.0 * e_l * z_l)
             q = h_l * u_l
             return q, u_l * q + p, u_l * h_l * v_l, e_l, e_l, z_l, 0.0, 1.0
-        f0, f1, f2, el, er, zf = hll_face_flux(h_l, e_l, u_l, v_l, z_l,
-                                               h_r, h_r + z_r, u_r, v_r, z_r, g, riemann)
+        f0, f1, f2, el, er, zf = face_flux(h_l, e_l, u_l, v_l, z_l,
+                                           h_r, h_r + z_r, u_r, v_r, z_r, g, riemann)
         if kb == INFLOW:
             f0 = PR[ph][r] * PR[vn][r]
         return f0, f1, f2, el, er, zf, 0.0, 1.0
@@ -127,8 +133,8 @@ def _face(kinds, beds, PL, l, PR, r, slopes, num, d):
             p = 0.5 * g * (e_r * e_r - 2.0 * e_r * z_r)
             q = h_r * u_r
             return q, u_r * q + p, u_r * h_r * v_r, e_r, e_r, z_r, 0.0, -1.0
-        f0, f1, f2, el, er, zf = hll_face_flux(h_l, h_l + z_l, u_l, v_l, z_l,
-                                               h_r, e_r, u_r, v_r, z_r, g, riemann)
+        f0, f1, f2, el, er, zf = face_flux(h_l, h_l + z_l, u_l, v_l, z_l,
+                                           h_r, e_r, u_r, v_r, z_r, g, riemann)
         if ka == INFLOW:
             f0 = PL[ph][l] * PL[vn][l]
         return f0, f1, f2, el, er, zf, 0.0, -1.0
@@ -207,7 +213,22 @@ def _fluid_faces(i0, i1, L, R, zl, zr, slopes, num, d, F):
     f4 = F[4][i0:i1]
     f5 = F[5][i0:i1]
     nu = viscosity / d
-    for k in range(i1 - i0):
+    states = (lh, ln, lt, rh, rn, rt, lsh, lsz, lsn, lst, rsh, rsz, rsn, rst, zl, zr)
+    out = (f0, f1, f2, f3, f4, f5)
+    # the solver chosen outside the loop: each loop has one solver and vectorises
+    if riemann == ROE:
+        _fluid_face_loop(i1 - i0, states, g, nu, riemann, True, out)
+    else:
+        _fluid_face_loop(i1 - i0, states, g, nu, riemann, False, out)
+
+
+@njit(**INLINE)
+def _fluid_face_loop(n, states, g, nu, riemann, roe, out):
+    """The loop of :func:`_fluid_faces` over ``n`` faces: Roe's flux if ``roe`` (a literal,
+    so that each loop holds one solver), else HLL / HLLC by ``riemann``."""
+    lh, ln, lt, rh, rn, rt, lsh, lsz, lsn, lst, rsh, rsz, rsn, rst, zl, zr = states
+    f0, f1, f2, f3, f4, f5 = out
+    for k in range(n):
         h_l = max(0.0, lh[k] + lsh[k])
         z_l = zl[k] + lsz[k]
         un_l = ln[k] + lsn[k]
@@ -216,8 +237,13 @@ def _fluid_faces(i0, i1, L, R, zl, zr, slopes, num, d, F):
         z_r = zr[k] - rsz[k]
         un_r = rn[k] - rsn[k]
         ut_r = rt[k] - rst[k]
-        a0, a1, a2, el, er, zf = hll_face_flux(h_l, h_l + z_l, un_l, ut_l, z_l,
-                                               h_r, h_r + z_r, un_r, ut_r, z_r, g, riemann)
+        if roe:
+            a0, a1, a2, el, er, zf = roe_face_flux(h_l, h_l + z_l, un_l, ut_l, z_l,
+                                                   h_r, h_r + z_r, un_r, ut_r, z_r, g)
+        else:
+            a0, a1, a2, el, er, zf = hll_face_flux(h_l, h_l + z_l, un_l, ut_l, z_l,
+                                                   h_r, h_r + z_r, un_r, ut_r, z_r, g,
+                                                   riemann)
         hf = nu * 0.5 * (lh[k] + rh[k])
         f0[k] = a0
         f1[k] = a1 - hf * (rn[k] - ln[k])

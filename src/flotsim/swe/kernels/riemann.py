@@ -12,9 +12,13 @@ reconstruction of Liang (2010).  The solvers differ in the tangential momentum:
 ==========  ===================================================================
 ``hll``     by the HLL formula above
 ``hllc``    upwinded by the mass flux (the contact wave of HLLC): ``F_t = F_0 u_t,up``
+``roe``     Roe's flux on the same reconstructed states (:func:`roe_face_flux`):
+            each of the three waves dissipated at its own speed; HLLC where it
+            is not safe (a dry side, a transonic rarefaction, a middle depth
+            that is not positive)
 ==========  ===================================================================
 
-A new solver is a new code in :class:`Riemann` and a branch in :func:`hll_face_flux`; the
+A new solver is a new code in :class:`Riemann` and a branch in :func:`face_flux`; the
 tests of ``tests/swe/test_riemann.py`` run over :data:`RIEMANN_SOLVERS`.
 """
 
@@ -27,7 +31,8 @@ from numba import njit
 
 from flotsim._jit import INLINE
 
-__all__ = ["HLL", "HLLC", "RIEMANN_SOLVERS", "Riemann", "hll_face_flux", "wall_momentum_flux"]
+__all__ = ["HLL", "HLLC", "RIEMANN_SOLVERS", "ROE", "Riemann", "face_flux", "hll_face_flux",
+           "roe_face_flux", "wall_momentum_flux"]
 
 
 class Riemann(IntEnum):
@@ -35,13 +40,15 @@ class Riemann(IntEnum):
 
     HLL = 0
     HLLC = 1
+    ROE = 2
 
 
 HLL = int(Riemann.HLL)
 HLLC = int(Riemann.HLLC)
+ROE = int(Riemann.ROE)
 
 #: solver names of the case file and :class:`flotsim.swe.model.SWEParameters` -> code
-RIEMANN_SOLVERS = {"hll": HLL, "hllc": HLLC}
+RIEMANN_SOLVERS = {"hll": HLL, "hllc": HLLC, "roe": ROE}
 
 
 @njit(**INLINE)
@@ -105,6 +112,77 @@ def hll_face_flux(h_l, eta_l, un_l, ut_l, z_l, h_r, eta_r, un_r, ut_r, z_r, g, r
     f1 = p_l if both_dry else f1
     f2 = 0.0 if both_dry else f2
     return f0, f1, f2, eta_ls, eta_rs, z_f
+
+
+@njit(**INLINE)
+def roe_face_flux(h_l, eta_l, un_l, ut_l, z_l, h_r, eta_r, un_r, ut_r, z_r, g):
+    """``F = (F_L + F_R) / 2 - sum_k |l_k| a_k r_k / 2``: Roe's flux across one face on the
+    states of :func:`hll_face_flux`'s well-balanced, non-negative reconstruction, in the
+    face's normal/tangential frame.
+
+    With the Roe averages ``u = (sqrt(h_L) u_L + sqrt(h_R) u_R) / (sqrt(h_L) + sqrt(h_R))``
+    (and ``v`` likewise), ``h = (h_L + h_R) / 2``, ``c = sqrt(g h)``, the jumps
+    ``dh = h*_R - h*_L`` (= the jump of the reconstructed level), ``dq_n``, ``dq_t``:
+
+        l = (u - c, u, u + c),   a_1,3 = ((u +- c) dh -+ dq_n) / (2 c),   a_2 = dq_t - v dh,
+        r_1,3 = (1, u -+ c, v),  r_2 = (0, 0, 1).
+
+    Each wave is dissipated at its own speed, where HLL dissipates the slow acoustic wave
+    and the shear wave at the speeds of the fastest ones; ``U`` is ``[eta, q_n, q_t]`` and
+    ``F(U)`` the pre-balanced flux of :func:`hll_face_flux`, so a lake at rest gives the
+    same flux.  Where Roe's flux is not safe it is the HLLC flux: a side dry after the
+    reconstruction, the middle depth ``h*_L + a_1`` not positive, or a transonic
+    rarefaction (a characteristic speed ``u -+ c`` of the left state below 0 and of the right
+    state above, where Roe's linearisation admits an expansion shock).  Written without
+    branches (both fluxes computed, one selected).
+
+    Returns the same tuple as :func:`hll_face_flux`.
+    """
+    f0, f1, f2, eta_ls, eta_rs, z_f = hll_face_flux(h_l, eta_l, un_l, ut_l, z_l, h_r, eta_r,
+                                                    un_r, ut_r, z_r, g, HLLC)
+    hs_l = eta_ls - z_f
+    hs_r = eta_rs - z_f
+    r_l = math.sqrt(hs_l)
+    r_r = math.sqrt(hs_r)
+    w = 1.0 / max(r_l + r_r, 1e-300)
+    u = (r_l * un_l + r_r * un_r) * w
+    v = (r_l * ut_l + r_r * ut_r) * w
+    c = math.sqrt(0.5 * g * (hs_l + hs_r))
+    qn_l = hs_l * un_l
+    qn_r = hs_r * un_r
+    qt_l = hs_l * ut_l
+    qt_r = hs_r * ut_r
+    dh = hs_r - hs_l
+    dqn = qn_r - qn_l
+    rc = 0.5 / max(c, 1e-300)
+    a1 = ((u + c) * dh - dqn) * rc
+    a3 = (dqn - (u - c) * dh) * rc
+    a2 = (qt_r - qt_l) - v * dh
+    l1 = abs(u - c)
+    l2 = abs(u)
+    l3 = abs(u + c)
+    p_l = 0.5 * g * (eta_ls * eta_ls - 2.0 * eta_ls * z_f)
+    p_r = 0.5 * g * (eta_rs * eta_rs - 2.0 * eta_rs * z_f)
+    g0 = 0.5 * (qn_l + qn_r - l1 * a1 - l3 * a3)
+    g1 = 0.5 * (un_l * qn_l + p_l + un_r * qn_r + p_r
+                - l1 * a1 * (u - c) - l3 * a3 * (u + c))
+    g2 = 0.5 * (un_l * qt_l + un_r * qt_r - (l1 * a1 + l3 * a3) * v - l2 * a2)
+    c_l = math.sqrt(g * hs_l)
+    c_r = math.sqrt(g * hs_r)
+    transonic = (((un_l - c_l) < 0.0) & ((un_r - c_r) > 0.0)) | (
+        ((un_l + c_l) < 0.0) & ((un_r + c_r) > 0.0))
+    roe = (hs_l > 0.0) & (hs_r > 0.0) & (hs_l + a1 > 0.0) & ~transonic
+    return (g0 if roe else f0, g1 if roe else f1, g2 if roe else f2, eta_ls, eta_rs, z_f)
+
+
+@njit(**INLINE)
+def face_flux(h_l, eta_l, un_l, ut_l, z_l, h_r, eta_r, un_r, ut_r, z_r, g, riemann):
+    """The flux of the solver ``riemann`` (:data:`RIEMANN_SOLVERS`) across one face:
+    :func:`roe_face_flux` or :func:`hll_face_flux` (HLL or HLLC); same arguments and
+    tuple."""
+    if riemann == ROE:
+        return roe_face_flux(h_l, eta_l, un_l, ut_l, z_l, h_r, eta_r, un_r, ut_r, z_r, g)
+    return hll_face_flux(h_l, eta_l, un_l, ut_l, z_l, h_r, eta_r, un_r, ut_r, z_r, g, riemann)
 
 
 @njit(**INLINE)
