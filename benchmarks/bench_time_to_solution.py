@@ -2,6 +2,7 @@
 
     python benchmarks/bench_time_to_solution.py [--n 1000] [--end 0.4] [--threads T]
                                                 [--no-pyclaw] [--repeats R]
+                                                [--schemes ctu split unsplit split+roe]
 
 The problem (issue 12): an ``n x n`` grid over a 100 m square with walls, 10 m of still water
 west of x = 50 m and 1 m east of it (a wet-bed dam break), flat frictionless bed, run to
@@ -10,7 +11,7 @@ warm-up that compiles the kernels) and cell updates per second (cells x steps / 
 
 - flotsim, ``scheme = "ctu"`` (corner transport upwind) and ``"split"`` (alternating x-y /
   y-x sweeps) at their default Courant number 0.9, and ``scheme = "unsplit"`` at its
-  default 0.5; minmod, HLLC;
+  default 0.5; minmod, HLLC, or the Riemann solver named after a ``+`` (``split+roe``);
 - PyClaw (optional: ``pip install clawpack``, which needs gfortran), the classic
   wave-propagation solver unsplit with transverse corrections (``dimensional_split =
   False``, ``transverse_waves = 2``), Roe solver with entropy fix, MC limiter, Courant
@@ -35,16 +36,18 @@ G = 9.81
 H_WEST, H_EAST, DAM_X, SIDE = 10.0, 1.0, 50.0, 100.0
 
 
-def run_flotsim(n: int, end: float, scheme: str) -> tuple[int, float]:
-    """Steps and wall time (s) of flotsim to ``end``."""
+def run_flotsim(n: int, end: float, spec: str) -> tuple[int, float]:
+    """Steps and wall time (s) of flotsim to ``end``; ``spec`` is a scheme, or a scheme and a
+    Riemann solver joined by ``+``."""
+    scheme, _, riemann = spec.partition("+")
     from flotsim.grid import Grid
     from flotsim.swe.model import DEFAULT_CFL, ShallowWaterModel, SWEParameters
 
     def model():
         grid = Grid(0.0, SIDE, 0.0, SIDE, SIDE / n)
         m = ShallowWaterModel(grid, np.zeros((grid.ny, grid.nx)),
-                              SWEParameters(limiter="minmod", riemann="hllc", gravity=G,
-                                            scheme=scheme))
+                              SWEParameters(limiter="minmod", riemann=riemann or "hllc",
+                                            gravity=G, scheme=scheme))
         xx, _ = grid.centres()
         m.set_state(np.where(xx < DAM_X, H_WEST, H_EAST))
         return m

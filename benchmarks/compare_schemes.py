@@ -1,7 +1,8 @@
 """The whole validation suite with another 2D scheme as the default, figure by figure.
 
-    python benchmarks/compare_schemes.py [--scheme ctu|split] [--data DIR] [--out DIR]
-                                         [--only CASE ...] [--margin 0.02]
+    python benchmarks/compare_schemes.py [--scheme ctu|split|unsplit] [--riemann roe]
+                                         [--data DIR] [--out DIR] [--only CASE ...]
+                                         [--margin 0.02]
 
 Issue 12 asks that a new default scheme keep every validation figure at least as good, and
 that the figures be reported before and after.  This runs ``flotsim validate`` twice, each
@@ -11,6 +12,10 @@ default Courant number, 0.9).  Cases that set a scheme or a Courant number thems
 theirs, as they would under a new default.  It prints every figure that moved by more than
 ``--margin`` (relative, default 2 %), worse first, with its threshold and whether it still
 passes, and the reports go to ``--out`` (``unsplit/`` and ``<scheme>/``).
+
+``--riemann`` also makes that solver the one every model takes for ``hllc`` (the default)
+in the second run (``unsplit --riemann roe``: the suite with Roe's flux, report folder
+``unsplit+roe/``).
 
 A figure is better when it moves away from its threshold: down for ``<=`` figures (errors),
 up for ``>=`` figures (orders, minimum depths).  Figures at round-off level (below 1e-12)
@@ -38,19 +43,26 @@ defaults = list(model.SWEParameters.__init__.__defaults__)
 defaults[len(defaults) - len(names) + names.index("scheme")] = sys.argv[1]
 model.SWEParameters.__init__.__defaults__ = tuple(defaults)
 assert model.SWEParameters().scheme == sys.argv[1]
+if sys.argv[2] != "-":  # every model asking for the default solver gets this one
+    import flotsim.swe.kernels as kernels
+
+    kernels.RIEMANN_SOLVERS["hllc"] = kernels.RIEMANN_SOLVERS[sys.argv[2]]
 
 from flotsim.cli import main
 
-sys.exit(main(["validate", *sys.argv[2:]]))
+sys.exit(main(["validate", *sys.argv[3:]]))
 """
 
 #: figures whose values both lie below this are round-off figures
 ROUND_OFF = 1e-12
 
 
-def run_suite(scheme: str, out: Path, data: str | None, only: list[str]) -> pd.DataFrame:
-    """``flotsim validate`` with ``scheme`` as the default 2D scheme; its ``validation.csv``."""
-    args = [sys.executable, "-c", _CHILD, scheme, "--out", str(out), "--overwrite"]
+def run_suite(scheme: str, out: Path, data: str | None, only: list[str],
+              riemann: str | None = None) -> pd.DataFrame:
+    """``flotsim validate`` with ``scheme`` as the default 2D scheme (and ``riemann`` for
+    ``hllc``); its ``validation.csv``."""
+    args = [sys.executable, "-c", _CHILD, scheme, riemann or "-", "--out", str(out),
+            "--overwrite"]
     if data:
         args += ["--data", data]
     if only:
@@ -95,13 +107,16 @@ def main() -> None:
     ap.add_argument("--only", nargs="*", default=[], help="only these validation cases")
     ap.add_argument("--margin", type=float, default=0.02,
                     help="relative change listed (default 0.02)")
+    ap.add_argument("--riemann", default=None, choices=("hll", "roe"),
+                    help="the solver taken for hllc in the second run")
     a = ap.parse_args()
     out = Path(a.out)
+    name = a.scheme + (f"+{a.riemann}" if a.riemann else "")
     base = run_suite("unsplit", out / "unsplit", a.data, a.only)
-    new = run_suite(a.scheme, out / a.scheme, a.data, a.only)
+    new = run_suite(a.scheme, out / name, a.data, a.only, a.riemann)
     m = compare(base, new, a.margin)
     moved = m[m["moved"] & ~m["round_off"]].sort_values("worse", ascending=False)
-    print(f"\n{len(m)} figures; with {a.scheme!r} as the default {int(new['pass'].sum())} pass "
+    print(f"\n{len(m)} figures; with {name!r} as the default {int(new['pass'].sum())} pass "
           f"({int(base['pass'].sum())} with 'unsplit')")
     _print(moved[moved["worse"] > 0], f"worse by more than {100 * a.margin:g} %")
     _print(moved[moved["worse"] < 0].sort_values("worse"),
