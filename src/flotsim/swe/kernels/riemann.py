@@ -167,8 +167,10 @@ def roe_face_flux(h_l, eta_l, un_l, ut_l, z_l, h_r, eta_r, un_r, ut_r, z_r, g):
     g1 = 0.5 * (un_l * qn_l + p_l + un_r * qn_r + p_r
                 - l1 * a1 * (u - c) - l3 * a3 * (u + c))
     g2 = 0.5 * (un_l * qt_l + un_r * qt_r - (l1 * a1 + l3 * a3) * v - l2 * a2)
-    c_l = math.sqrt(g * hs_l)
-    c_r = math.sqrt(g * hs_r)
+    # the sides' wave speeds from the roots above (no more square roots a face)
+    root_g = math.sqrt(g)
+    c_l = root_g * r_l
+    c_r = root_g * r_r
     transonic = (((un_l - c_l) < 0.0) & ((un_r - c_r) > 0.0)) | (
         ((un_l + c_l) < 0.0) & ((un_r + c_r) > 0.0))
     roe = (hs_l > 0.0) & (hs_r > 0.0) & (hs_l + a1 > 0.0) & ~transonic
