@@ -63,6 +63,20 @@ def run_flotsim(n: int, end: float, spec: str) -> tuple[int, float]:
     return m.steps, time.perf_counter() - start
 
 
+def pyclaw_controller(pyclaw, state, domain, solver, end: float, keep_copy: bool):
+    """A quiet PyClaw controller that runs ``solver`` on ``state`` to ``end`` in one output
+    interval, writing no files (``keep_copy``: keep the final frame in memory)."""
+    claw = pyclaw.Controller()
+    claw.tfinal = end
+    claw.solution = pyclaw.Solution(state, domain)
+    claw.solver = solver
+    claw.output_format = None
+    claw.keep_copy = keep_copy
+    claw.num_output_times = 1
+    claw.verbosity = 0
+    return claw
+
+
 def run_pyclaw(n: int, end: float) -> tuple[int, float] | str:
     """Steps and wall time (s) of PyClaw to ``end``, or why it was skipped."""
     try:
@@ -91,15 +105,7 @@ def run_pyclaw(n: int, end: float) -> tuple[int, float] | str:
         state.q[0] = np.where(xc < DAM_X, H_WEST, H_EAST)
         state.q[1] = 0.0
         state.q[2] = 0.0
-        claw = pyclaw.Controller()
-        claw.tfinal = end
-        claw.solution = pyclaw.Solution(state, domain)
-        claw.solver = solver
-        claw.output_format = None
-        claw.keep_copy = False
-        claw.num_output_times = 1
-        claw.verbosity = 0
-        return claw
+        return pyclaw_controller(pyclaw, state, domain, solver, end, keep_copy=False)
 
     claw = controller()
     with tempfile.TemporaryDirectory() as tmp, contextlib.chdir(tmp):

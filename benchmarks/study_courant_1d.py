@@ -6,9 +6,10 @@ MC limiter; this study asks whether the 1D step does too, so that the loss is th
 predictor's and not the 2D coupling's.
 
 The problem: a wet dam break on a flat frictionless bed, 10 m of water left of x = 100 m and
-1 m right of it, 200 m long, open ends (the waves do not reach them), run to t = 4 s, HLL
-fluxes.  For each cell size, limiter and Courant number it prints the L1 depth error (m)
-against Stoker's exact solution (:func:`flotsim.analytic.dambreak.stoker`) and the steps.
+1 m right of it, 200 m long, open ends (the waves do not reach them), run to t = 4 s, with
+each of flotsim's ``--riemann`` solvers (HLL and Roe by default).  For each cell size,
+limiter and Courant number it prints the L1 depth error (m) against Stoker's exact solution
+(:func:`flotsim.analytic.dambreak.stoker`) and the steps.
 
 With clawpack installed (optional, as in ``bench_time_to_solution.py``) it also runs PyClaw's
 1D wave-propagation step on the same problem (Roe solver with entropy fix, the same
@@ -26,6 +27,7 @@ import contextlib
 import tempfile
 
 import numpy as np
+from bench_time_to_solution import pyclaw_controller
 
 from flotsim.analytic.dambreak import stoker
 from flotsim.grid import Grid
@@ -37,12 +39,12 @@ LENGTH, DAM_X, END = 200.0, 100.0, 4.0
 H_LEFT, H_RIGHT = 10.0, 1.0
 
 
-def l1_error(dx: float, cfl: float, limiter: str) -> tuple[float, int]:
+def l1_error(dx: float, cfl: float, limiter: str, riemann: str = "hll") -> tuple[float, int]:
     """L1 depth error (m) against Stoker at ``END`` and the number of steps."""
     grid = Grid(0.0, LENGTH, 0.0, dx, dx, one_dimensional=True)
     sides = {"west": Boundary(type="open"), "east": Boundary(type="open")}
     model = ShallowWaterModel(grid, np.zeros((grid.ny, grid.nx)),
-                              SWEParameters(limiter=limiter, riemann="hll", gravity=G),
+                              SWEParameters(limiter=limiter, riemann=riemann, gravity=G),
                               boundaries=sides)
     xx, _ = grid.centres()
     model.set_state(np.where(xx < DAM_X, H_LEFT, H_RIGHT))
@@ -77,14 +79,7 @@ def pyclaw_l1_error(dx: float, cfl: float, limiter: str) -> tuple[float, int] | 
     xc = state.grid.x.centers
     state.q[0] = np.where(xc < DAM_X, H_LEFT, H_RIGHT)
     state.q[1] = 0.0
-    claw = pyclaw.Controller()
-    claw.tfinal = END
-    claw.solution = pyclaw.Solution(state, domain)
-    claw.solver = solver
-    claw.output_format = None
-    claw.keep_copy = True
-    claw.num_output_times = 1
-    claw.verbosity = 0
+    claw = pyclaw_controller(pyclaw, state, domain, solver, END, keep_copy=True)
     with tempfile.TemporaryDirectory() as tmp, contextlib.chdir(tmp):
         claw.run()
     exact, _ = stoker(xc, END, h_left=H_LEFT, h_right=H_RIGHT, x0=DAM_X, g=G)
@@ -97,12 +92,16 @@ def main() -> None:
     parser.add_argument("--dx", type=float, nargs="+", default=[1.0, 0.5])
     parser.add_argument("--cfl", type=float, nargs="+", default=[0.5, 0.9, 1.0])
     parser.add_argument("--limiter", nargs="+", default=["minmod", "mc"])
+    parser.add_argument("--riemann", nargs="+", default=["hll", "roe"],
+                        help="flotsim's Riemann solvers (hll, hllc, roe)")
     parser.add_argument("--no-pyclaw", action="store_true")
     a = parser.parse_args()
     print(f"1D wet dam break {H_LEFT:g} | {H_RIGHT:g} m, t = {END:g} s, HLL: L1 depth error (m)")
-    print(f"{'code':>8} {'dx':>6} {'limiter':>9} "
+    print(f"{'code':>12} {'dx':>6} {'limiter':>9} "
           + " ".join(f"{'cfl ' + str(c):>18}" for c in a.cfl))
-    runs = [("flotsim", l1_error)] + ([] if a.no_pyclaw else [("PyClaw", pyclaw_l1_error)])
+    runs = [(f"flotsim {r}", lambda dx, c, lim, r=r: l1_error(dx, c, lim, r))
+            for r in a.riemann]
+    runs += [] if a.no_pyclaw else [("PyClaw", pyclaw_l1_error)]
     for dx in a.dx:
         for limiter in a.limiter:
             for code, run in runs:
@@ -111,7 +110,7 @@ def main() -> None:
                     out = run(dx, cfl, limiter)
                     cells.append("-" if out is None else f"{out[0]:.3e} ({out[1]:4d})")
                 if any(c != "-" for c in cells):
-                    print(f"{code:>8} {dx:6.2f} {limiter:>9} "
+                    print(f"{code:>12} {dx:6.2f} {limiter:>9} "
                           + " ".join(f"{c:>18}" for c in cells))
 
 
