@@ -102,12 +102,21 @@ def _water_under(bodies, flow, n_bands=1, kernel=footprint_water):
     touched = np.zeros(cap, dtype=np.int64)
     share = np.zeros(cap)
     start = np.zeros(b.n + 1, dtype=np.int64)
+    count = np.zeros(b.n, dtype=np.int64)
     water = np.zeros((b.n, 3))
     cw = np.zeros(fa.eta.size)
-    kernel(fa, body_arrays(b), counts, 1e-4, 1000.0, Entries(touched, share, start, water, cw),
-           n_bands)
-    assert np.all(cw == 0.0)
-    return touched, share, start, water, cw
+    entries = Entries(touched, share, start, count, water, cw)
+    total = kernel(fa, body_arrays(b), counts, 1e-4, 1000.0, entries,
+                   np.zeros(b.n, dtype=np.bool_), n_bands)
+    assert np.all(cw == 0.0) and total == count.sum()
+    return entries
+
+
+def _body_entries(entries, i):
+    """Cells and shares of body ``i``'s entries."""
+    lo = entries.start[i]
+    hi = lo + entries.count[i]
+    return entries.touched[lo:hi], entries.share[lo:hi]
 
 
 @pytest.mark.parametrize("one_d", [False, True])
@@ -131,7 +140,7 @@ def test_footprint_water_in_row_bands_is_the_serial_pass_bit_for_bit(one_d):
                                   heading=rng.uniform(0.0, np.pi, n))
     state.active[::17] = False
     serial = _water_under(state, flow, 1, footprint_water_serial)
-    assert serial[2][-1] > 1000 and np.count_nonzero(serial[3][:, 0]) > 200
+    assert serial.count.sum() > 1000 and np.count_nonzero(serial.water[:, 0]) > 200
     for n_bands in (2, 3, 7, 48):
         banded = _water_under(state, flow, n_bands)
         for a, b in zip(serial, banded, strict=True):
@@ -149,9 +158,10 @@ def test_footprint_water_mass_shares_and_velocity():
                    x=110.3, y=-5.2, heading=0.3),
               dict(name="chip", shape="disc", radius=0.1, thickness=0.05, density=500.0,
                    x=130.5, y=2.5)]
-    touched, share, start, water, cw = _water_under(bodies, flow)
+    entries = _water_under(bodies, flow)
+    water = entries.water
     for i in range(2):
-        np.testing.assert_allclose(share[start[i]:start[i + 1]].sum(), 1.0, rtol=1e-14)
+        np.testing.assert_allclose(_body_entries(entries, i)[1].sum(), 1.0, rtol=1e-14)
     np.testing.assert_allclose(water[:, 1], 1.5, rtol=1e-13)
     np.testing.assert_allclose(water[:, 2], -0.5, rtol=1e-13)
     h = flow.depth
@@ -161,13 +171,12 @@ def test_footprint_water_mass_shares_and_velocity():
     # the exchange mass is what it says: an impulse J spread this way changes the velocity
     # of the cell that changes most by exactly J / M
     force = np.array([[3.0e3, -1.0e3], [2.0, 1.0]])
-    spread_counter_forces(force, np.ones(2, bool), Entries(touched, share, start, water, cw),
-                          1000.0, flow.padded)
+    spread_counter_forces(force, np.ones(2, bool), entries, 1000.0, flow.padded)
     sx = flow.padded.source_x
     sy = flow.padded.source_y
     hh = flow.padded.eta - flow.padded.z
-    for i, lo, hi in ((0, 0, start[1]), (1, start[1], start[2])):
-        cells = np.unique(touched[lo:hi])
+    for i in range(2):
+        cells = np.unique(_body_entries(entries, i)[0])
         du = np.hypot(sx.ravel()[cells], sy.ravel()[cells]) / hh.ravel()[cells]
         np.testing.assert_allclose(du.max(), np.hypot(*force[i]) / water[i, 0], rtol=1e-12)
     total_x = 1000.0 * grid.dx * grid.dy * sx.sum()
@@ -179,10 +188,10 @@ def test_thin_layer_gets_a_thin_share():
     xx, _ = grid.centres()
     flow = ShallowWaterModel(grid, 250.0 + 0.0 * xx)
     flow.set_state(np.where(xx < 5.0, 250.5, 250.0005))
-    touched, share, start, water, _ = _water_under(
+    touched, share = _body_entries(_water_under(
         [dict(name="car", shape="box", length=4.0, width=1.8, height=1.5, density=300.0,
-              x=5.0, y=2.0)], flow)
-    hc = flow.padded.eta.ravel()[touched[:start[1]]] - flow.padded.z.ravel()[touched[:start[1]]]
+              x=5.0, y=2.0)], flow), 0)
+    hc = flow.padded.eta.ravel()[touched] - flow.padded.z.ravel()[touched]
     thin = hc < 0.01
     assert thin.any() and (~thin).any()
-    assert share[:start[1]][thin].sum() < 0.01
+    assert share[thin].sum() < 0.01

@@ -339,7 +339,7 @@ def build_coupling_params(case: Case) -> CouplingParams:
     dm = case.spec.debris_model
     return CouplingParams(beta=dm.beta, force_model=dm.force_model,
                           drag_coefficient=dm.drag_coefficient, two_way=dm.two_way,
-                          face_samples=dm.face_samples)
+                          face_samples=dm.face_samples, sleep_speed=dm.sleep_speed)
 
 
 def build_coupled_model(case: Case, flow: ShallowWaterModel) -> CoupledModel:

@@ -392,6 +392,10 @@ class DebrisModelSection(_Strict):
     stiffness: PositiveFloat | None = None
     #: points sampled along each submerged face (several turn a long log in a shear flow)
     face_samples: Annotated[int, Field(ge=1, le=64)] = 5
+    #: speed (m/s) below which a body at rest in still water sleeps: the exchange skips it,
+    #: changing its velocity by at most this much a step (bodies over dry ground sleep
+    #: exactly whatever it is; 0: only those and bodies in exactly still water)
+    sleep_speed: NonNegativeFloat = 1e-9
 
 
 class DebrisSpec(_Strict):

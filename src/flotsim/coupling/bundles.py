@@ -77,8 +77,9 @@ class Entries(NamedTuple):
     (:func:`flotsim.coupling.spreading.footprint_water`).
 
     ``touched`` (capacity,) int64 flat padded cell index of each entry; ``share`` (capacity,)
-    share of the body's force; ``start`` (n + 1,) int64: body ``i`` owns entries
-    ``start[i] .. start[i + 1] - 1``; ``water`` (n, 3): exchange mass (kg) and mean velocity
+    share of the body's force; ``start`` (n + 1,) int64: body ``i`` owns the slot
+    ``start[i] .. start[i + 1] - 1``; ``count`` (n,) int64: its entries are the first
+    ``count[i]`` of its slot; ``water`` (n, 3): exchange mass (kg) and mean velocity
     (m/s, x and y) of the water under each body; ``cell_weight`` ((ny + 2) (nx + 2),) work
     array of zeros.
     """
@@ -86,5 +87,6 @@ class Entries(NamedTuple):
     touched: np.ndarray
     share: np.ndarray
     start: np.ndarray
+    count: np.ndarray
     water: np.ndarray
     cell_weight: np.ndarray

@@ -203,9 +203,11 @@ def _hydrostatic(flow, code, d0, d1, d2, xc, yc, th, ex, ey, n_pts, z_bottom, to
 
 
 @njit(**COMPILE)
-def _body_force(i, flow, bodies, inv_water, law, out):
+def _body_force(i, flow, bodies, inv_water, law, asleep, out):
     """Fluid force, torque, bed load and grounding of body ``i`` (see the module docstring):
-    ``F = sum_faces rho g (s_B^2 - s_F^2) b / 2 + a_t sum_strips c rho q |q| s b``."""
+    ``F = sum_faces rho g (s_B^2 - s_F^2) b / 2 + a_t sum_strips c rho q |q| s b``; for a
+    sleeping body (``asleep[i]``, :mod:`flotsim.coupling.sleep`) ``F = 0`` and only the
+    centre sample is taken (depth, grounding, bed load, immersion)."""
     one_d = flow.one_dimensional
     force = out.force
     dynamic = out.dynamic
@@ -251,6 +253,8 @@ def _body_force(i, flow, bodies, inv_water, law, out):
         out.bed_load[i] = load if load > 0.0 else 0.0
     s_c = min(max(eta_c - z_bottom, 0.0), top) if wet_c > 0.0 else 0.0
     out.immersion[i] = s_c
+    if asleep[i]:
+        return
     half_rg = 0.5 * rho * g
     # ---- hydrostatic part: x rays (and y rays in 2D)
     fx, tqx = _hydrostatic(flow, code, d0, d1, d2, xc, yc, th, 1.0, 0.0, n_pts, z_bottom, top,
@@ -323,7 +327,7 @@ def _body_force(i, flow, bodies, inv_water, law, out):
 
 
 @njit(parallel=True, **COMPILE)
-def force_kernel(flow, bodies, inv_water, law, out):
+def force_kernel(flow, bodies, inv_water, law, asleep, out):
     """Fluid force and torque on every active body for a flow step ``law.dt`` (module doc).
 
     Parameters
@@ -337,11 +341,15 @@ def force_kernel(flow, bodies, inv_water, law, out):
         (:func:`flotsim.coupling.spreading.footprint_water`); 0 in one-way coupling.
     law : ForceLaw
         Scalars of the force law.
+    asleep : ndarray of bool, shape (n,)
+        Sleeping bodies (:mod:`flotsim.coupling.sleep`): zero force and torque, only the
+        centre sample is taken.
     out : ForceOut
         Written: forces, torques, bed loads, grounding, immersion and depth of every body.
     """
     for i in prange(bodies.x.shape[0]):
-        _body_force(i, flow, bodies, inv_water, law, out)  # bundles intact to a serial kernel
+        # the bundles go intact to a serial kernel
+        _body_force(i, flow, bodies, inv_water, law, asleep, out)
 
 
 force_kernel_serial = serial_twin(force_kernel, "force_kernel_serial")
@@ -361,7 +369,8 @@ def body_height(state: BodyState) -> NDArray[np.float64]:
 
 def fluid_forces(state: BodyState, flow: FlowArrays, *, water_density: float, gravity: float,
                  beta: float, dynamic_coefficient: float, dt: float, samples: int,
-                 inv_water_mass: NDArray[np.float64] | None = None) -> FluidForces:
+                 inv_water_mass: NDArray[np.float64] | None = None,
+                 asleep: NDArray[np.bool_] | None = None) -> FluidForces:
     """Fluid forces and bed loads of all bodies for a flow step of ``dt`` seconds.
 
     Parameters
@@ -385,6 +394,9 @@ def fluid_forces(state: BodyState, flow: FlowArrays, *, water_density: float, gr
         1 / M (1/kg) of the water each body exchanges momentum with (two-way coupling): the
         step factor of the dynamic force then relaxes body and water towards each other.
         Omitted: 0 (the flow is not changed by the bodies).
+    asleep : ndarray of bool, shape (n,), optional
+        Bodies that sleep in this step (:mod:`flotsim.coupling.sleep`): zero force and
+        torque, their bed load and immersion from the centre sample.  Omitted: none.
 
     Returns
     -------
@@ -398,7 +410,8 @@ def fluid_forces(state: BodyState, flow: FlowArrays, *, water_density: float, gr
     law = ForceLaw(int(samples), float(water_density), float(gravity), float(beta),
                    float(dynamic_coefficient), float(dt))
     kernel = force_kernel if n >= PARALLEL_BODIES else force_kernel_serial
-    kernel(flow, body_arrays(state), inv_water, law, out)
+    skip = np.zeros(n, dtype=np.bool_) if asleep is None else asleep
+    kernel(flow, body_arrays(state), inv_water, law, skip, out)
     force, torque, load, grounded = out.force, out.torque, out.bed_load, out.grounded
     immersion, depth, dynamic = out.immersion, out.depth, out.dynamic
     return FluidForces(force=force, torque=torque, bed_load=load, grounded=grounded,

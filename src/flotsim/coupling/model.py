@@ -35,6 +35,7 @@ from flotsim.coupling.bundles import Entries, body_arrays
 from flotsim.coupling.exchange import limit_exchange
 from flotsim.coupling.forces import FluidForces, body_height, fluid_forces
 from flotsim.coupling.guard import Capsules, contacts_possible, travel_bound
+from flotsim.coupling.sleep import sleeping_bodies, sleeping_bodies_serial
 from flotsim.coupling.spreading import (
     PARALLEL_BODIES,
     clear_sources,
@@ -70,6 +71,8 @@ if TYPE_CHECKING:
 
 __all__ = ["CoupledModel", "CouplingParams", "walls_of"]
 
+_QUALNAME = "flotsim.coupling.model.CoupledModel"
+
 #: terms of the run's momentum ledger (:meth:`CoupledModel.momentum_ledger`)
 LEDGER_TERMS = ("fluid_impulse_on_bodies", "impulse_received_by_flow", "body_momentum_change",
                 "fluid_impulse_on_remaining_bodies", "obstacle_contact_impulse_on_bodies",
@@ -99,6 +102,11 @@ class CouplingParams:
     adaptive_substeps : bool
         Run a step as one DEM sub-step when no contact is possible in it (see
         :mod:`flotsim.coupling.guard`); False always uses the DEM's contact sub-steps.
+    sleep_speed : float
+        Speed (m/s) below which a body at rest in still water sleeps: the exchange skips it,
+        which changes its velocity by at most this much per step
+        (:mod:`flotsim.coupling.sleep`; bodies over dry ground sleep exactly whatever it
+        is; 0: only those and bodies in exactly still water).
     """
 
     beta: float = 1.0
@@ -108,6 +116,7 @@ class CouplingParams:
     face_samples: int = 5
     body_courant: float = 0.5
     adaptive_substeps: bool = True
+    sleep_speed: float = 1e-9
 
     def __post_init__(self) -> None:
         if self.force_model not in ("pressure", "drag"):
@@ -117,6 +126,9 @@ class CouplingParams:
                 and self.body_courant > 0):
             raise UserError("debris_model: beta, drag_coefficient, face_samples must be "
                             "positive")
+        if not self.sleep_speed >= 0.0:
+            raise UserError(f"debris_model.sleep_speed must be >= 0 m/s, got "
+                            f"{self.sleep_speed!r}", "debris_model.sleep_speed")
 
     @property
     def dynamic_coefficient(self) -> float:
@@ -196,13 +208,16 @@ class CoupledModel(BodyModel):
         self._touched = np.zeros(capacity, dtype=np.int64)
         self._share = np.zeros(capacity)
         self._start = np.zeros(bodies.n + 1, dtype=np.int64)
+        self._count = np.zeros(bodies.n, dtype=np.int64)
         self._water = np.zeros((bodies.n, 3))
         self._cell_weight = np.zeros(self._fa.eta.size)
-        self._entries = Entries(self._touched, self._share, self._start, self._water,
-                                self._cell_weight)
+        self._entries = Entries(self._touched, self._share, self._start, self._count,
+                                self._water, self._cell_weight)
+        self._asleep = np.zeros(bodies.n, dtype=np.bool_)
         self._lost_share = np.zeros(bodies.n)
         self._removed = np.zeros(2)
         self._n_touched = 0
+        self.sleeping_body_steps = 0
         if self.one_dimensional:
             bodies.v[:] = 0.0
             bodies.omega[:] = 0.0
@@ -266,40 +281,47 @@ class CoupledModel(BodyModel):
         return dt
 
     def fluid_forces(self, dt: float,
-                     inv_water_mass: NDArray[np.float64] | None = None) -> FluidForces:
+                     inv_water_mass: NDArray[np.float64] | None = None,
+                     asleep: NDArray[np.bool_] | None = None) -> FluidForces:
         """Fluid forces on the bodies from the current state, for a step of ``dt`` s (before
-        the bound of :mod:`flotsim.coupling.exchange`; ``inv_water_mass`` as in
-        :func:`flotsim.coupling.forces.fluid_forces`)."""
+        the bound of :mod:`flotsim.coupling.exchange`; ``inv_water_mass`` and ``asleep`` as
+        in :func:`flotsim.coupling.forces.fluid_forces`)."""
         p = self.flow.parameters
         return fluid_forces(self.bodies, self._fa, water_density=p.water_density,
                             gravity=p.gravity, beta=self.params.beta,
                             dynamic_coefficient=self.params.dynamic_coefficient, dt=dt,
-                            samples=self.params.face_samples, inv_water_mass=inv_water_mass)
+                            samples=self.params.face_samples, inv_water_mass=inv_water_mass,
+                            asleep=asleep)
+
+    def _find_sleepers(self) -> None:
+        """Mark the bodies that sleep in this step (:mod:`flotsim.coupling.sleep`)."""
+        b = self.bodies
+        kernel = sleeping_bodies if b.n >= PARALLEL_BODIES else sleeping_bodies_serial
+        kernel(self._fa, body_arrays(b), float(self.params.sleep_speed), self._asleep)
 
     def _footprint_water(self) -> None:
-        """Entries, shares, exchange mass and mean velocity of the water under each body."""
+        """Entries, shares, exchange mass and mean velocity of the water under each body
+        that is awake."""
         fa = self._fa
         b = self.bodies
         kernel = footprint_water if b.n >= PARALLEL_BODIES else footprint_water_serial
-        kernel(fa, body_arrays(b), self._counts, self._h_wet,
-               self.flow.parameters.water_density, self._entries, get_num_threads())
+        self._n_touched = kernel(fa, body_arrays(b), self._counts, self._h_wet,
+                                 self.flow.parameters.water_density, self._entries,
+                                 self._asleep, get_num_threads())
 
     def _clear_sources(self) -> None:
         """Zero the momentum source where the previous step wrote it."""
-        fa = self._fa
+        if not self.params.two_way or self._n_touched == 0:
+            return
         kernel = clear_sources if self.bodies.n >= PARALLEL_BODIES else clear_sources_serial
-        kernel(fa, self._touched, self._n_touched)
-        self._n_touched = 0
+        kernel(self._fa, self._entries)
 
     def _write_sources(self, force: NDArray[np.float64]) -> None:
         """Write the counter-forces of ``force`` (N, shape (n, 2)) as the momentum source."""
-        fa = self._fa
         if not self.params.two_way:
             return
-        b = self.bodies
-        spread_counter_forces(force, b.active, self._entries,
-                              self.flow.parameters.water_density, fa)
-        self._n_touched = int(self._start[-1])
+        spread_counter_forces(force, self.bodies.active, self._entries,
+                              self.flow.parameters.water_density, self._fa)
 
     def _dem_params_for(self, forces: FluidForces, dt: float) -> DemParams:
         if not self.params.adaptive_substeps:
@@ -345,11 +367,13 @@ class CoupledModel(BodyModel):
         clock = time.perf_counter
         t0 = clock()
         self._clear_sources()  # before the entries of this step overwrite the last ones
+        self._find_sleepers()
         self._footprint_water()
         water_mass = self._water[:, 0]
         inv_water = (np.divide(1.0, water_mass, out=np.zeros(b.n), where=water_mass > 0.0)
                      if two_way else None)
-        forces = self.fluid_forces(dt, inv_water)
+        forces = self.fluid_forces(dt, inv_water, self._asleep)
+        self.sleeping_body_steps += int(np.count_nonzero(self._asleep))
         limited = limit_exchange(forces.force, forces.torque, body_arrays(b), self._water, dt,
                                  self.one_dimensional, two_way, self._removed)
         self.last_forces = forces
@@ -486,6 +510,32 @@ class CoupledModel(BodyModel):
         led["exchange_limited_body_steps"] = self.limited_body_steps
         return led
 
+    # ------------------------------------------------------------------ checkpoints
+    def checkpoint_state(self) -> dict[str, Any]:
+        """The model's state for :mod:`flotsim.io.checkpoint` (its attributes)."""
+        from flotsim.io.checkpoint import STATIC_ATTRIBUTES, attribute_state
+
+        return attribute_state(self, STATIC_ATTRIBUTES[_QUALNAME])
+
+    def restore_state(self, state: dict[str, Any]) -> None:
+        """Restore from :meth:`checkpoint_state`.  A checkpoint written before the entries
+        had per-body slots (no ``_count``, ``sleeping_body_steps``) restores too: its
+        counter-forces are cleared with the flow's source arrays, which the next step writes
+        afresh."""
+        from flotsim.io.checkpoint import STATIC_ATTRIBUTES, restore_attributes
+
+        state = dict(state)
+        legacy = "_count" not in state
+        if legacy:
+            state.setdefault("_count", np.zeros_like(self._count))
+            state.setdefault("sleeping_body_steps", 0)
+        restore_attributes(self, state, STATIC_ATTRIBUTES[_QUALNAME])
+        if legacy:
+            self._fa.source_x[...] = 0.0
+            self._fa.source_y[...] = 0.0
+            self._count[:] = 0
+            self._n_touched = 0
+
     # ------------------------------------------------------------------ outputs
     def diagnostics(self) -> FluidForces:
         """Forces, grounding and immersion of the bodies in the current state (cached)."""
@@ -560,6 +610,7 @@ class CoupledModel(BodyModel):
             "dem_substeps": self.dem_substeps,
             "dem_contact_steps": self.contact_steps,
             "dem_max_substeps_per_step": self.max_substeps,
+            "debris_sleeping_body_steps": self.sleeping_body_steps,
             "debris_two_way": self.params.two_way,
             "debris_force_model": self.params.force_model,
             "debris_impulse_to_flow": ledger["impulse_received_by_flow"],

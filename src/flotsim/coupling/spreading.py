@@ -154,9 +154,10 @@ def _body_water(i, flow, bodies, counts, h_wet, rho, entries, first):
 
 
 @njit(**COMPILE)
-def _body_bands(flow, bodies, counts, n_bands, band, bound):
-    """Row band of each body (``-1``: across two bands, ``-2``: inactive) into ``band``, and
-    into ``bound`` (n + 1,) the first entry index each body may write (``4 na nb`` each).
+def _body_bands(flow, bodies, counts, n_bands, band, bound, skip):
+    """Row band of each body (``-1``: across two bands, ``-2``: inactive or skipped) into
+    ``band``, and into ``bound`` (n + 1,) the first entry index each body may write
+    (``4 na nb`` each).
     A body's entries lie in the rows of its circumscribed circle, widened by a cell (the
     bilinear corners) and a cell more for rounding; the ``ny`` rows are cut into ``n_bands``
     bands of equal height."""
@@ -166,7 +167,7 @@ def _body_bands(flow, bodies, counts, n_bands, band, bound):
     for i in range(bodies.x.shape[0]):
         bound[i + 1] = bound[i]
         band[i] = -2
-        if not bodies.active[i]:
+        if not bodies.active[i] or skip[i]:
             continue
         bound[i + 1] += 4 * counts[i, 0] * counts[i, 1]
         length, width = _footprint(bodies.shape[i], bodies.dims[i, 0], bodies.dims[i, 1],
@@ -185,15 +186,17 @@ def _body_bands(flow, bodies, counts, n_bands, band, bound):
 
 
 @njit(**COMPILE)
-def _band_water(b, band, flow, bodies, counts, h_wet, rho, entries, bound, kept):
-    """:func:`_body_water` of the bodies of band ``b``, their entry counts into ``kept``."""
+def _band_water(b, band, flow, bodies, counts, h_wet, rho, entries):
+    """:func:`_body_water` of the bodies of band ``b`` into their slots, their entry counts
+    into ``entries.count``."""
     for i in range(band.shape[0]):
         if band[i] == b:
-            kept[i] = _body_water(i, flow, bodies, counts, h_wet, rho, entries, bound[i])
+            entries.count[i] = _body_water(i, flow, bodies, counts, h_wet, rho, entries,
+                                           entries.start[i])
 
 
 @njit(parallel=True, **COMPILE)
-def footprint_water(flow, bodies, counts, h_wet, rho, entries, n_bands=1):
+def footprint_water(flow, bodies, counts, h_wet, rho, entries, skip, n_bands=1):
     """The water under every body's footprint: the cells, their shares, its mass and velocity.
 
     The footprint is sampled by ``counts`` points per axis; each point spreads a bilinear
@@ -227,8 +230,11 @@ def footprint_water(flow, bodies, counts, h_wet, rho, entries, n_bands=1):
     rho : float
         Water density (kg/m^3).
     entries : Entries
-        Out: the cell entries, shares, body ranges and water of every body (the work array
+        Out: the cell entries, shares, body slots and water of every body (the work array
         ``cell_weight`` is left zero).
+    skip : ndarray of bool, shape (n,)
+        Bodies left out, as if inactive (no entries, no water): the sleeping bodies of
+        :mod:`flotsim.coupling.sleep`, whose exchange is zero.
     n_bands : int
         Row bands taken in parallel (see Notes); the number of threads, 1 for one band.
 
@@ -239,42 +245,39 @@ def footprint_water(flow, bodies, counts, h_wet, rho, entries, n_bands=1):
 
     Notes
     -----
-    The bodies are taken in parallel, in ``n_bands`` bands of grid rows: a body whose
-    circumscribed circle, widened by two cells, lies within one band goes to that band's
-    thread; the others follow serially.  Bodies of different bands touch different cells,
-    so the work array ``cell_weight`` is shared without a race.  Each body writes its
-    entries from the bound ``4 sum na nb`` of the bodies before it; they are then moved
-    together in body order, so the entries are those of a serial pass over the bodies, bit
-    for bit.
+    Body ``i`` owns the slot ``start[i] .. start[i + 1] - 1`` of the entry arrays, of
+    ``4 na nb`` entries (its sample points' bilinear corners), and writes its
+    ``count[i]`` entries from its start.  The bodies are taken in parallel, in ``n_bands``
+    bands of grid rows: a body whose circumscribed circle, widened by two cells, lies within
+    one band goes to that band's thread; the others follow serially.  Bodies of different
+    bands touch different cells, so the work array ``cell_weight`` is shared without a race,
+    and each body's entries are those of a serial pass over the bodies, bit for bit.
     """
     n = bodies.x.shape[0]
     n_bands = max(n_bands, 1)
     band = np.empty(n, dtype=np.int64)
-    bound = np.empty(n + 1, dtype=np.int64)
-    kept = np.zeros(n, dtype=np.int64)
-    _body_bands(flow, bodies, counts, n_bands, band, bound)
+    _body_bands(flow, bodies, counts, n_bands, band, entries.start, skip)
     for b in prange(n_bands):
-        _band_water(b, band, flow, bodies, counts, h_wet, rho, entries, bound, kept)
-    _band_water(-1, band, flow, bodies, counts, h_wet, rho, entries, bound, kept)
-    # the bodies' entries moved together, in body order (never forwards: start <= bound)
-    touched = entries.touched
-    share = entries.share
-    start = entries.start
+        _band_water(b, band, flow, bodies, counts, h_wet, rho, entries)
+    _band_water(-1, band, flow, bodies, counts, h_wet, rho, entries)
+    return _clear_skipped(band, entries)
+
+
+@njit(**COMPILE)
+def _clear_skipped(band, entries):
+    """No entries and no water for the bodies left out (band ``-2``); the number of entries
+    of all bodies."""
+    count = entries.count
     water = entries.water
-    n_t = 0
-    for i in range(n):
-        start[i] = n_t
+    total = 0
+    for i in range(band.shape[0]):
         if band[i] == -2:
+            count[i] = 0
             water[i, 0] = 0.0
             water[i, 1] = 0.0
             water[i, 2] = 0.0
-        src = bound[i]
-        for k in range(kept[i]):
-            touched[n_t + k] = touched[src + k]
-            share[n_t + k] = share[src + k]
-        n_t += kept[i]
-    start[n] = n_t
-    return n_t
+        total += count[i]
+    return total
 
 
 footprint_water_serial = serial_twin(footprint_water, "footprint_water_serial")
@@ -307,15 +310,16 @@ def spread_counter_forces(force, active, entries, rho, flow):
     touched = entries.touched
     share = entries.share
     start = entries.start
+    count = entries.count
     sx_flat = flow.source_x.ravel()
     sy_flat = flow.source_y.ravel()
     scale = 1.0 / (rho * (flow.dx * flow.dy))
     for i in range(force.shape[0]):
-        if not active[i]:
+        if not active[i] or count[i] == 0:
             continue
         fx = -force[i, 0] * scale
         fy = -force[i, 1] * scale
-        for k in range(start[i], start[i + 1]):
+        for k in range(start[i], start[i] + count[i]):
             sx_flat[touched[k]] += fx * share[k]
             if not one_d:
                 sy_flat[touched[k]] += fy * share[k]
@@ -337,10 +341,11 @@ def drying_shares(flow, active, entries, out):
     touched = entries.touched
     share = entries.share
     start = entries.start
-    for i in prange(start.shape[0] - 1):
+    count = entries.count
+    for i in prange(count.shape[0]):
         lost = 0.0
         if active[i]:
-            for k in range(start[i], start[i + 1]):
+            for k in range(start[i], start[i] + count[i]):
                 c = touched[k]
                 if not (ez[c] - zz[c] > h_dry):
                     lost += share[k]
@@ -348,14 +353,18 @@ def drying_shares(flow, active, entries, out):
 
 
 @njit(parallel=True, **COMPILE)
-def clear_sources(flow, touched, n):
-    """Zero the momentum source of ``flow`` at the first ``n`` flat indices of ``touched``
-    (in parallel: a cell listed twice is set to zero twice)."""
+def clear_sources(flow, entries):
+    """Zero the momentum source of ``flow`` at the cells of every body's entries of the last
+    step (in parallel: a cell listed twice is set to zero twice)."""
     sx = flow.source_x.ravel()
     sy = flow.source_y.ravel()
-    for k in prange(n):
-        sx[touched[k]] = 0.0
-        sy[touched[k]] = 0.0
+    touched = entries.touched
+    start = entries.start
+    count = entries.count
+    for i in prange(count.shape[0]):
+        for k in range(start[i], start[i] + count[i]):
+            sx[touched[k]] = 0.0
+            sy[touched[k]] = 0.0
 
 
 drying_shares_serial = serial_twin(drying_shares, "drying_shares_serial")

@@ -83,7 +83,8 @@ PAUSE_ENV = "FLOTSIM_TEST_CHECKPOINT_PAUSE"
 #: checkpointed elsewhere), by class, for classes without their own checkpoint methods
 STATIC_ATTRIBUTES: dict[str, tuple[str, ...]] = {
     "flotsim.coupling.model.CoupledModel": (
-        "params", "dem_params", "_free_params", "walls", "structures", "_fa", "_entries"),
+        "params", "dem_params", "_free_params", "walls", "structures", "_fa", "_entries",
+        "_asleep"),
     "flotsim.outputs.ImpactOutput": ("_model",),
 }
 

@@ -1,0 +1,129 @@
+"""Bodies at rest in still water or on dry ground: found cheaply and skipped by the exchange.
+
+A body *sleeps* in a step when the fluid cannot give it an impulse above round-off:
+
+    ``|J| <= mu |U - w| <= m (|U| + |w|) <= m eps``
+
+where ``J`` is the bounded fluid impulse (:mod:`flotsim.coupling.exchange` projects it onto
+the disc ``B(mu r / 2, mu |r| / 2)``, ``r = U - w``), ``U`` the mean velocity of the water
+under the body, ``w`` the body's velocity, ``mu <= m`` the reduced mass and ``eps`` the
+*sleep speed* (m/s, ``debris_model.sleep_speed``).  Since ``U`` is a weighted mean of the
+cells' velocities ``q_c / h_c``, ``|U| <= max_c |q_c| / h_c`` over the cells it is taken
+from, so the test needs no footprint pass: every *wet fluid* cell (``h_c > h_dry``) of the
+body's cell box (the cells around its circumscribed circle, which hold every point the force
+kernel and the footprint pass read) must satisfy ``|q_c| <= eps_u h_c``, and the body
+``|w| + |omega| R <= eps_w``, with ``eps_u + eps_w = eps`` (``eps / 2`` each).
+
+Two cases:
+
+* **dry** (every fluid cell of the box at or below ``h_dry``): every sample point is dry and
+  no cell takes part in the footprint, so the full computation gives exactly zero force and
+  torque; skipping it is exact, whatever ``eps``, bit for bit;
+* **still** (wet, but water and body slower than ``eps / 2``): the force and torque are set
+  to zero.  That differs from the full computation by an impulse of at most ``m eps`` per
+  step, a change of the body's velocity of at most ``eps`` (the default 1e-9 m/s is
+  six orders above the round-off velocities of a lake at rest at +250 m and nine below any
+  flow that moves debris).  ``eps = 0`` keeps only the dry case and the exactly still one.
+
+A sleeping body still gets its bed load, grounding, immersion and centre depth from the
+centre sample (the DEM needs them for bed friction), and it is still stepped by the DEM, so
+contacts wake it as before; the flow wakes it in the first step whose state breaks the test.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit, prange
+
+from flotsim._jit import HOT as COMPILE
+from flotsim._jit import serial_twin
+from flotsim.dem.shapes import footprint_scalar as _footprint
+from flotsim.swe.kernels import FLUID
+
+__all__ = ["body_box", "sleeping_bodies", "sleeping_bodies_serial"]
+
+
+@njit(**COMPILE)
+def _axis_range(c, reach, origin, h, n):
+    """Interior cells ``lo .. hi`` along one axis whose centres bracket any point within
+    ``reach`` (m) of coordinate ``c``, widened by one cell on each side for rounding."""
+    lo = int(math.floor((c - reach - origin) / h - 0.5)) - 1
+    hi = int(math.floor((c + reach - origin) / h - 0.5)) + 2
+    return min(max(lo, 0), n - 1), min(max(hi, 0), n - 1)
+
+
+@njit(**COMPILE)
+def body_box(flow, bodies, i):
+    """Padded rows ``j0 .. j1`` and columns ``i0 .. i1`` of the cell box of body ``i``: every
+    cell whose state the force kernel or the footprint pass can read for it.
+
+    Returns ``(j0, j1, i0, i1, radius)`` with the footprint's circumscribed radius
+    ``R = sqrt(L^2 + W^2) / 2`` (m).
+    """
+    length, width = _footprint(bodies.shape[i], bodies.dims[i, 0], bodies.dims[i, 1],
+                               bodies.dims[i, 2])
+    radius = 0.5 * math.sqrt(length * length + width * width)
+    i0, i1 = _axis_range(bodies.x[i], radius, flow.x0, flow.dx, flow.nx)
+    if flow.one_dimensional:
+        j0, j1 = 0, 0
+    else:
+        j0, j1 = _axis_range(bodies.y[i], radius, flow.y0, flow.dy, flow.ny)
+    return j0 + 1, j1 + 1, i0 + 1, i1 + 1, radius
+
+
+@njit(**COMPILE)
+def _body_sleeps(i, flow, bodies, eps):
+    """Whether body ``i`` sleeps (module docstring): dry box, or water and body slower than
+    ``eps / 2`` each."""
+    if not bodies.active[i]:
+        return False
+    j0, j1, i0, i1, radius = body_box(flow, bodies, i)
+    one_d = flow.one_dimensional
+    half = 0.5 * eps
+    speed = abs(bodies.u[i]) if one_d else (math.hypot(bodies.u[i], bodies.v[i])
+                                            + abs(bodies.omega[i]) * radius)
+    body_still = speed <= half
+    eta = flow.eta
+    z = flow.z
+    qx = flow.qx
+    qy = flow.qy
+    kind = flow.kind
+    h_dry = flow.dry_depth
+    lim2 = half * half
+    for j in range(j0, j1 + 1):
+        for c in range(i0, i1 + 1):
+            if kind[j, c] != FLUID:
+                continue
+            h = eta[j, c] - z[j, c]
+            if not (h > h_dry):
+                continue
+            if not body_still:
+                return False
+            a = qx[j, c]
+            b = 0.0 if one_d else qy[j, c]
+            if a * a + b * b > lim2 * h * h:
+                return False
+    return True
+
+
+@njit(parallel=True, **COMPILE)
+def sleeping_bodies(flow, bodies, eps, out):
+    """Mark in ``out`` (n,) bool the bodies that sleep in this step (module docstring).
+
+    Parameters
+    ----------
+    flow : PaddedState
+        The padded flow state.
+    bodies : BodyArrays
+        The bodies (shape, dims, x, y, u, v, omega and active are read).
+    eps : float
+        Sleep speed (m/s), >= 0.
+    out : ndarray of bool, shape (n,)
+        Written: True where the body sleeps.
+    """
+    for i in prange(bodies.x.shape[0]):
+        out[i] = _body_sleeps(i, flow, bodies, eps)
+
+
+sleeping_bodies_serial = serial_twin(sleeping_bodies, "sleeping_bodies_serial")
