@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from flotsim.coupling import CoupledModel
+from flotsim.coupling.forces import force_outputs
 from flotsim.errors import UserError
 from flotsim.grid import Grid
 from flotsim.io.checkpoint import decode_tree, encode_tree
@@ -20,7 +21,11 @@ BED = 250.0
 
 def _never_sleep(model: CoupledModel) -> CoupledModel:
     """The reference: every body goes through the full exchange in every step."""
-    model._find_sleepers = lambda: model._asleep.fill(False)
+    def awake():
+        model._asleep.fill(False)
+        return force_outputs(model.bodies.n)
+
+    model._find_sleepers = awake
     return model
 
 
@@ -148,3 +153,35 @@ def test_a_checkpoint_from_before_the_entry_slots_resumes_bitwise():
         run(m, 5.0, cfl=0.5)
     for a, b in zip(_state(model)[:9], _state(resumed)[:9], strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def test_the_cell_box_holds_every_cell_of_the_footprint():
+    """Every cell the footprint pass takes for a body lies in the box the sleep test reads
+    (random shapes, sizes and headings, bodies across the grid's edges)."""
+    from flotsim.coupling.bundles import body_arrays
+    from flotsim.coupling.sleep import body_box
+    from flotsim.dem import BodyState
+
+    from .test_coupling_exchange import _body_entries, _water_under
+
+    rng = np.random.default_rng(7)
+    grid = Grid(0.0, 20.0, -30.0, -14.0, 0.5)
+    xx, yy = grid.centres()
+    flow = ShallowWaterModel(grid, -31.0 + 0.0 * xx)
+    flow.set_state(-29.0)
+    n = 400
+    shape = rng.integers(0, 3, n)
+    size = rng.uniform(0.2, 3.0, n)
+    dims = np.stack([size, np.where(shape == 2, 0.4 * size, 0.2 * size), 0.3 + 0 * size], 1)
+    state = BodyState.from_arrays(shape, dims, rng.uniform(-1.0, 21.0, n),
+                                  rng.uniform(-31.0, -13.0, n), density=500.0,
+                                  heading=rng.uniform(-np.pi, np.pi, n))
+    entries = _water_under(state, flow)
+    nx2 = grid.nx + 2
+    arrays = body_arrays(state)
+    for i in range(n):
+        cells = _body_entries(entries, i)[0]
+        assert cells.size > 0
+        j0, j1, i0, i1, _ = body_box(flow.padded, arrays, i)
+        rows, cols = cells // nx2, cells % nx2
+        assert rows.min() >= j0 and rows.max() <= j1 and cols.min() >= i0 and cols.max() <= i1

@@ -68,8 +68,8 @@ from flotsim.dem.shapes import ray_through_box
 from flotsim.dem.shapes import segment_area_scalar as _segment_area
 from flotsim.dem.shapes import volume_below_scalar as _volume_below
 
-__all__ = ["FluidForces", "body_height", "face_geometry", "face_ray", "fluid_forces",
-           "force_kernel"]
+__all__ = ["FluidForces", "body_centre", "body_height", "face_geometry", "face_ray",
+           "fluid_forces", "force_kernel", "force_law", "force_outputs"]
 
 
 @dataclass
@@ -203,12 +203,15 @@ def _hydrostatic(flow, code, d0, d1, d2, xc, yc, th, ex, ey, n_pts, z_bottom, to
 
 
 @njit(**COMPILE)
-def _body_force(i, flow, bodies, inv_water, law, asleep, out):
-    """Fluid force, torque, bed load and grounding of body ``i`` (see the module docstring):
-    ``F = sum_faces rho g (s_B^2 - s_F^2) b / 2 + a_t sum_strips c rho q |q| s b``; for a
-    sleeping body (``asleep[i]``, :mod:`flotsim.coupling.sleep`) ``F = 0`` and only the
-    centre sample is taken (depth, grounding, bed load, immersion)."""
-    one_d = flow.one_dimensional
+def body_centre(i, flow, bodies, law, out):
+    """Zero the force outputs of body ``i`` and write its centre state (Eq. 4): the depth
+    ``h_c`` at its centre, whether it floats (``rho_b < rho`` and ``h_c >= d``), else its bed
+    load ``N = g (m - rho V_sub(min(h_c, d)))``, and its immersion.
+
+    Returns ``(eta_c, u_c, v_c, z_bottom, top, s_c)``: the level and velocity sampled at the
+    centre, the level of its bottom, its height and its immersed height (m, m/s); all 0 for
+    an inactive body.
+    """
     force = out.force
     dynamic = out.dynamic
     force[i, 0] = 0.0
@@ -221,7 +224,48 @@ def _body_force(i, flow, bodies, inv_water, law, asleep, out):
     out.immersion[i] = 0.0
     out.depth[i] = 0.0
     if not bodies.active[i]:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    rho = law.rho
+    dims = bodies.dims
+    code = bodies.shape[i]
+    d0 = dims[i, 0]
+    d1 = dims[i, 1]
+    d2 = dims[i, 2]
+    top = _height(code, d0, d1, d2)
+    draft = bodies.draft[i]
+    eta_c, bed_c, uc, vc, wet_c = sample_point(flow, bodies.x[i], bodies.y[i])
+    h_c = eta_c - bed_c if wet_c > 0.0 else 0.0
+    if h_c < 0.0:
+        h_c = 0.0
+    out.depth[i] = h_c
+    floats = bodies.density[i] < rho and h_c >= draft
+    if floats:
+        z_bottom = eta_c - draft
+    else:
+        z_bottom = bed_c
+        out.grounded[i] = True
+        load = law.g * (bodies.mass[i]
+                        - rho * _volume_below(code, d0, d1, d2, min(h_c, draft)))
+        out.bed_load[i] = load if load > 0.0 else 0.0
+    s_c = min(max(eta_c - z_bottom, 0.0), top) if wet_c > 0.0 else 0.0
+    out.immersion[i] = s_c
+    return eta_c, uc, vc, z_bottom, top, s_c
+
+
+@njit(**COMPILE)
+def _body_force(i, flow, bodies, inv_water, law, asleep, out):
+    """Fluid force, torque, bed load and grounding of body ``i`` (see the module docstring):
+    ``F = sum_faces rho g (s_B^2 - s_F^2) b / 2 + a_t sum_strips c rho q |q| s b``.  A
+    sleeping body (``asleep[i]``, :mod:`flotsim.coupling.sleep`) is left as it is: its
+    outputs were written by the sleep test (zero force, :func:`body_centre`)."""
+    if asleep[i]:
         return
+    eta_c, uc, vc, z_bottom, top, s_c = body_centre(i, flow, bodies, law, out)
+    if not bodies.active[i]:
+        return
+    one_d = flow.one_dimensional
+    force = out.force
+    dynamic = out.dynamic
     rho = law.rho
     g = law.g
     beta = law.beta
@@ -233,28 +277,9 @@ def _body_force(i, flow, bodies, inv_water, law, asleep, out):
     d0 = dims[i, 0]
     d1 = dims[i, 1]
     d2 = dims[i, 2]
-    top = _height(code, d0, d1, d2)
     xc = bodies.x[i]
     yc = bodies.y[i]
     th = bodies.heading[i]
-    draft = bodies.draft[i]
-    eta_c, bed_c, uc, vc, wet_c = sample_point(flow, xc, yc)
-    h_c = eta_c - bed_c if wet_c > 0.0 else 0.0
-    if h_c < 0.0:
-        h_c = 0.0
-    out.depth[i] = h_c
-    floats = bodies.density[i] < rho and h_c >= draft
-    if floats:
-        z_bottom = eta_c - draft
-    else:
-        z_bottom = bed_c
-        out.grounded[i] = True
-        load = g * (mass - rho * _volume_below(code, d0, d1, d2, min(h_c, draft)))
-        out.bed_load[i] = load if load > 0.0 else 0.0
-    s_c = min(max(eta_c - z_bottom, 0.0), top) if wet_c > 0.0 else 0.0
-    out.immersion[i] = s_c
-    if asleep[i]:
-        return
     half_rg = 0.5 * rho * g
     # ---- hydrostatic part: x rays (and y rays in 2D)
     fx, tqx = _hydrostatic(flow, code, d0, d1, d2, xc, yc, th, 1.0, 0.0, n_pts, z_bottom, top,
@@ -342,8 +367,8 @@ def force_kernel(flow, bodies, inv_water, law, asleep, out):
     law : ForceLaw
         Scalars of the force law.
     asleep : ndarray of bool, shape (n,)
-        Sleeping bodies (:mod:`flotsim.coupling.sleep`): zero force and torque, only the
-        centre sample is taken.
+        Sleeping bodies (:mod:`flotsim.coupling.sleep`), skipped: their outputs are already
+        in ``out``.
     out : ForceOut
         Written: forces, torques, bed loads, grounding, immersion and depth of every body.
     """
@@ -367,10 +392,25 @@ def body_height(state: BodyState) -> NDArray[np.float64]:
                     np.where(state.shape == SHAPE_CYLINDER, 2.0 * d[:, 1], d[:, 2]))
 
 
+def force_outputs(n: int) -> ForceOut:
+    """New (uninitialised) output arrays of the force kernel for ``n`` bodies."""
+    return ForceOut(force=np.empty((n, 2)), torque=np.empty(n), dynamic=np.empty((n, 2)),
+                    bed_load=np.empty(n), grounded=np.empty(n, dtype=np.bool_),
+                    immersion=np.empty(n), depth=np.empty(n))
+
+
+def force_law(samples: int, water_density: float, gravity: float, beta: float,
+              dynamic_coefficient: float, dt: float) -> ForceLaw:
+    """The force kernel's scalars (:class:`~flotsim.coupling.bundles.ForceLaw`)."""
+    return ForceLaw(int(samples), float(water_density), float(gravity), float(beta),
+                    float(dynamic_coefficient), float(dt))
+
+
 def fluid_forces(state: BodyState, flow: FlowArrays, *, water_density: float, gravity: float,
                  beta: float, dynamic_coefficient: float, dt: float, samples: int,
                  inv_water_mass: NDArray[np.float64] | None = None,
-                 asleep: NDArray[np.bool_] | None = None) -> FluidForces:
+                 asleep: NDArray[np.bool_] | None = None,
+                 out: ForceOut | None = None) -> FluidForces:
     """Fluid forces and bed loads of all bodies for a flow step of ``dt`` seconds.
 
     Parameters
@@ -395,20 +435,23 @@ def fluid_forces(state: BodyState, flow: FlowArrays, *, water_density: float, gr
         step factor of the dynamic force then relaxes body and water towards each other.
         Omitted: 0 (the flow is not changed by the bodies).
     asleep : ndarray of bool, shape (n,), optional
-        Bodies that sleep in this step (:mod:`flotsim.coupling.sleep`): zero force and
-        torque, their bed load and immersion from the centre sample.  Omitted: none.
+        Bodies that sleep in this step, whose outputs :func:`flotsim.coupling.sleep.
+        sleeping_bodies` has already written into ``out`` (zero force and torque, the centre
+        state); they are skipped.  Omitted: none.
+    out : ForceOut, optional
+        The output arrays (:func:`force_outputs`; needed with ``asleep``).  Omitted: new ones.
 
     Returns
     -------
     FluidForces
     """
     n = state.n
-    out = ForceOut(force=np.empty((n, 2)), torque=np.empty(n), dynamic=np.empty((n, 2)),
-                   bed_load=np.empty(n), grounded=np.empty(n, dtype=np.bool_),
-                   immersion=np.empty(n), depth=np.empty(n))
+    if out is None:
+        if asleep is not None:
+            raise ValueError("fluid_forces: asleep needs the out arrays it was written into")
+        out = force_outputs(n)
     inv_water = np.zeros(n) if inv_water_mass is None else inv_water_mass
-    law = ForceLaw(int(samples), float(water_density), float(gravity), float(beta),
-                   float(dynamic_coefficient), float(dt))
+    law = force_law(samples, water_density, gravity, beta, dynamic_coefficient, dt)
     kernel = force_kernel if n >= PARALLEL_BODIES else force_kernel_serial
     skip = np.zeros(n, dtype=np.bool_) if asleep is None else asleep
     kernel(flow, body_arrays(state), inv_water, law, skip, out)

@@ -31,9 +31,15 @@ from numba import get_num_threads
 from numpy.typing import NDArray
 
 from flotsim.compiling import CompilePart
-from flotsim.coupling.bundles import Entries, body_arrays
+from flotsim.coupling.bundles import Entries, ForceOut, body_arrays
 from flotsim.coupling.exchange import limit_exchange
-from flotsim.coupling.forces import FluidForces, body_height, fluid_forces
+from flotsim.coupling.forces import (
+    FluidForces,
+    body_height,
+    fluid_forces,
+    force_law,
+    force_outputs,
+)
 from flotsim.coupling.guard import Capsules, contacts_possible, travel_bound
 from flotsim.coupling.sleep import sleeping_bodies, sleeping_bodies_serial
 from flotsim.coupling.spreading import (
@@ -282,22 +288,30 @@ class CoupledModel(BodyModel):
 
     def fluid_forces(self, dt: float,
                      inv_water_mass: NDArray[np.float64] | None = None,
-                     asleep: NDArray[np.bool_] | None = None) -> FluidForces:
+                     asleep: NDArray[np.bool_] | None = None,
+                     out: ForceOut | None = None) -> FluidForces:
         """Fluid forces on the bodies from the current state, for a step of ``dt`` s (before
-        the bound of :mod:`flotsim.coupling.exchange`; ``inv_water_mass`` and ``asleep`` as
-        in :func:`flotsim.coupling.forces.fluid_forces`)."""
+        the bound of :mod:`flotsim.coupling.exchange`; ``inv_water_mass``, ``asleep`` and
+        ``out`` as in :func:`flotsim.coupling.forces.fluid_forces`)."""
         p = self.flow.parameters
         return fluid_forces(self.bodies, self._fa, water_density=p.water_density,
                             gravity=p.gravity, beta=self.params.beta,
                             dynamic_coefficient=self.params.dynamic_coefficient, dt=dt,
                             samples=self.params.face_samples, inv_water_mass=inv_water_mass,
-                            asleep=asleep)
+                            asleep=asleep, out=out)
 
-    def _find_sleepers(self) -> None:
-        """Mark the bodies that sleep in this step (:mod:`flotsim.coupling.sleep`)."""
+    def _find_sleepers(self) -> ForceOut:
+        """Mark the bodies that sleep in this step (:mod:`flotsim.coupling.sleep`); returns
+        the force outputs, written for them."""
         b = self.bodies
+        p = self.flow.parameters
+        out = force_outputs(b.n)
+        law = force_law(self.params.face_samples, p.water_density, p.gravity,
+                        self.params.beta, self.params.dynamic_coefficient, 0.0)
         kernel = sleeping_bodies if b.n >= PARALLEL_BODIES else sleeping_bodies_serial
-        kernel(self._fa, body_arrays(b), float(self.params.sleep_speed), self._asleep)
+        kernel(self._fa, body_arrays(b), float(self.params.sleep_speed), law, self._asleep,
+               out)
+        return out
 
     def _footprint_water(self) -> None:
         """Entries, shares, exchange mass and mean velocity of the water under each body
@@ -367,12 +381,12 @@ class CoupledModel(BodyModel):
         clock = time.perf_counter
         t0 = clock()
         self._clear_sources()  # before the entries of this step overwrite the last ones
-        self._find_sleepers()
+        out = self._find_sleepers()
         self._footprint_water()
         water_mass = self._water[:, 0]
         inv_water = (np.divide(1.0, water_mass, out=np.zeros(b.n), where=water_mass > 0.0)
                      if two_way else None)
-        forces = self.fluid_forces(dt, inv_water, self._asleep)
+        forces = self.fluid_forces(dt, inv_water, self._asleep, out)
         self.sleeping_body_steps += int(np.count_nonzero(self._asleep))
         limited = limit_exchange(forces.force, forces.torque, body_arrays(b), self._water, dt,
                                  self.one_dimensional, two_way, self._removed)

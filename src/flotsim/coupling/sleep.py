@@ -10,8 +10,9 @@ under the body, ``w`` the body's velocity, ``mu <= m`` the reduced mass and ``ep
 *sleep speed* (m/s, ``debris_model.sleep_speed``).  Since ``U`` is a weighted mean of the
 cells' velocities ``q_c / h_c``, ``|U| <= max_c |q_c| / h_c`` over the cells it is taken
 from, so the test needs no footprint pass: every *wet fluid* cell (``h_c > h_dry``) of the
-body's cell box (the cells around its circumscribed circle, which hold every point the force
-kernel and the footprint pass read) must satisfy ``|q_c| <= eps_u h_c``, and the body
+body's cell box (:func:`body_box`: the bilinear stencils of its footprint's bounding box,
+which hold every point the force kernel and the footprint pass read) must satisfy
+``|q_c| <= eps_u h_c``, and the body
 ``|w| + |omega| R <= eps_w``, with ``eps_u + eps_w = eps`` (``eps / 2`` each).
 
 Two cases:
@@ -38,44 +39,60 @@ from numba import njit, prange
 
 from flotsim._jit import HOT as COMPILE
 from flotsim._jit import serial_twin
+from flotsim.coupling.forces import body_centre
+from flotsim.dem import SHAPE_DISC
 from flotsim.dem.shapes import footprint_scalar as _footprint
-from flotsim.swe.kernels import FLUID
 
 __all__ = ["body_box", "sleeping_bodies", "sleeping_bodies_serial"]
 
 
 @njit(**COMPILE)
-def _axis_range(c, reach, origin, h, n):
+def _axis_range(c, extent, origin, h, n):
     """Interior cells ``lo .. hi`` along one axis whose centres bracket any point within
-    ``reach`` (m) of coordinate ``c``, widened by one cell on each side for rounding."""
-    lo = int(math.floor((c - reach - origin) / h - 0.5)) - 1
-    hi = int(math.floor((c + reach - origin) / h - 0.5)) + 2
+    ``extent`` (m) of coordinate ``c`` (the bilinear stencils of
+    :func:`flotsim.coupling.sampling.axis_weights`), the extent widened by 1e-6 of a cell for
+    the rounding of the points."""
+    e = extent + 1e-6 * h
+    lo = int(math.floor((c - e - origin) / h - 0.5))
+    hi = int(math.floor((c + e - origin) / h - 0.5)) + 1
     return min(max(lo, 0), n - 1), min(max(hi, 0), n - 1)
 
 
 @njit(**COMPILE)
 def body_box(flow, bodies, i):
     """Padded rows ``j0 .. j1`` and columns ``i0 .. i1`` of the cell box of body ``i``: every
-    cell whose state the force kernel or the footprint pass can read for it.
+    cell whose state the force kernel or the footprint pass can read for it (the bilinear
+    stencils of the points of its footprint, whose axis-aligned half extents are
+    ``(L |cos a| + W |sin a|) / 2`` and ``(L |sin a| + W |cos a|) / 2`` for a heading ``a``,
+    the radius for a disc).
 
     Returns ``(j0, j1, i0, i1, radius)`` with the footprint's circumscribed radius
-    ``R = sqrt(L^2 + W^2) / 2`` (m).
+    ``R = sqrt(L^2 + W^2) / 2`` (m; the radius for a disc).
     """
-    length, width = _footprint(bodies.shape[i], bodies.dims[i, 0], bodies.dims[i, 1],
-                               bodies.dims[i, 2])
-    radius = 0.5 * math.sqrt(length * length + width * width)
-    i0, i1 = _axis_range(bodies.x[i], radius, flow.x0, flow.dx, flow.nx)
+    code = bodies.shape[i]
+    length, width = _footprint(code, bodies.dims[i, 0], bodies.dims[i, 1], bodies.dims[i, 2])
+    if code == SHAPE_DISC:
+        ex = ey = radius = bodies.dims[i, 0]
+    else:
+        ca = abs(math.cos(bodies.heading[i]))
+        sa = abs(math.sin(bodies.heading[i]))
+        ex = 0.5 * (length * ca + width * sa)
+        ey = 0.5 * (length * sa + width * ca)
+        radius = 0.5 * math.sqrt(length * length + width * width)
+    i0, i1 = _axis_range(bodies.x[i], ex, flow.x0, flow.dx, flow.nx)
     if flow.one_dimensional:
         j0, j1 = 0, 0
     else:
-        j0, j1 = _axis_range(bodies.y[i], radius, flow.y0, flow.dy, flow.ny)
+        j0, j1 = _axis_range(bodies.y[i], ey, flow.y0, flow.dy, flow.ny)
     return j0 + 1, j1 + 1, i0 + 1, i1 + 1, radius
 
 
 @njit(**COMPILE)
 def _body_sleeps(i, flow, bodies, eps):
     """Whether body ``i`` sleeps (module docstring): dry box, or water and body slower than
-    ``eps / 2`` each."""
+    ``eps / 2`` each.  A row of the box is read for its depths first and for its discharges
+    only where it holds water; solid cells are not told apart (they are dry), which can
+    only keep a body awake."""
     if not bodies.active[i]:
         return False
     j0, j1, i0, i1, radius = body_box(flow, bodies, i)
@@ -88,42 +105,60 @@ def _body_sleeps(i, flow, bodies, eps):
     z = flow.z
     qx = flow.qx
     qy = flow.qy
-    kind = flow.kind
     h_dry = flow.dry_depth
     lim2 = half * half
     for j in range(j0, j1 + 1):
+        wet = 0
         for c in range(i0, i1 + 1):
-            if kind[j, c] != FLUID:
-                continue
+            wet += eta[j, c] - z[j, c] > h_dry
+        if wet == 0:
+            continue
+        if not body_still:
+            return False
+        fast = 0
+        for c in range(i0, i1 + 1):
             h = eta[j, c] - z[j, c]
-            if not (h > h_dry):
-                continue
-            if not body_still:
-                return False
             a = qx[j, c]
             b = 0.0 if one_d else qy[j, c]
-            if a * a + b * b > lim2 * h * h:
-                return False
+            fast += (h > h_dry) & (a * a + b * b > lim2 * (h * h))
+        if fast > 0:
+            return False
     return True
 
 
+@njit(**COMPILE)
+def _sleep_test(i, flow, bodies, eps, law, asleep, out):
+    """:func:`_body_sleeps` into ``asleep[i]``; a sleeping body's force outputs into ``out``
+    (zero force and torque, its centre state)."""
+    asleep[i] = _body_sleeps(i, flow, bodies, eps)
+    if asleep[i]:
+        body_centre(i, flow, bodies, law, out)
+
+
 @njit(parallel=True, **COMPILE)
-def sleeping_bodies(flow, bodies, eps, out):
-    """Mark in ``out`` (n,) bool the bodies that sleep in this step (module docstring).
+def sleeping_bodies(flow, bodies, eps, law, asleep, out):
+    """Mark in ``asleep`` the bodies that sleep in this step (module docstring) and write
+    their force outputs.
 
     Parameters
     ----------
     flow : PaddedState
         The padded flow state.
     bodies : BodyArrays
-        The bodies (shape, dims, x, y, u, v, omega and active are read).
+        The bodies.
     eps : float
         Sleep speed (m/s), >= 0.
-    out : ndarray of bool, shape (n,)
+    law : ForceLaw
+        The force law (density and gravity set the bed load of a sleeping body).
+    asleep : ndarray of bool, shape (n,)
         Written: True where the body sleeps.
+    out : ForceOut
+        The force kernel's outputs: written for the sleeping bodies only (zero force and
+        torque, :func:`flotsim.coupling.forces.body_centre`); the force kernel then skips
+        them.
     """
     for i in prange(bodies.x.shape[0]):
-        out[i] = _body_sleeps(i, flow, bodies, eps)
+        _sleep_test(i, flow, bodies, eps, law, asleep, out)  # bundles intact (serial body)
 
 
 sleeping_bodies_serial = serial_twin(sleeping_bodies, "sleeping_bodies_serial")
