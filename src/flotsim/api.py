@@ -241,6 +241,11 @@ def _close_quietly(outputs: list) -> None:
             output.close()
 
 
+def _finite(value: float) -> float | None:
+    """``value``, or None where it is not finite (no stable step: nothing moved)."""
+    return value if math.isfinite(value) else None
+
+
 def _summary(case: Case, sim: Simulation, flow: Any, initial_volume: float,
              model: Model, compile_seconds: float = 0.0) -> dict:
     st = sim.stats
@@ -254,8 +259,11 @@ def _summary(case: Case, sim: Simulation, flow: Any, initial_volume: float,
         "cells": st.cells,
         "cell_updates_per_second": st.cell_updates_per_second,
         **flow.mass_balance(initial_volume),
-        "min_time_step": st.min_time_step if st.steps else None,
-        "max_time_step": st.max_time_step if st.steps else None,
+        # the range of the stable (CFL) steps, and the smallest step taken (shortened to
+        # land on a fields.nc time or the end)
+        "min_time_step": _finite(st.min_time_step) if st.steps else None,
+        "max_time_step": _finite(st.max_time_step) if st.steps else None,
+        "min_step_taken": _finite(st.min_step_taken) if st.steps else None,
         # corner-transport-upwind steps made again in halves to keep depths non-negative
         "redone_steps": flow.redone_steps,
         "dimensions": 1 if flow.grid.one_dimensional else 2,

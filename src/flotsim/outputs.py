@@ -3,9 +3,12 @@ and hand it to the writers of :mod:`flotsim.io` (file layouts are defined there 
 README).
 
 Scheduled outputs (``interval`` and ``write(model)``, see :class:`flotsim.simulation.Output`):
-``gauges.csv``, ``structure_forces.csv``, ``fields.nc``, and for a model with bodies
-``debris.csv`` and ``impacts.csv``; :func:`scheduled_outputs` makes those of a case.  The
-per-step observer ``maxima.nc`` (:func:`step_observers`).
+``fields.nc``, on whose times the steps land exactly, and the time series ``gauges.csv``,
+``structure_forces.csv``, and for a model with bodies ``debris.csv`` and ``impacts.csv``
+(:class:`flotsim.simulation.SeriesOutput`: ``sample(model)`` and ``record(...)``), which are
+interpolated in time between the states before and after the step that crosses each of their
+times and so shorten no step; :func:`scheduled_outputs` makes those of a case.  The per-step
+observer ``maxima.nc`` (:func:`step_observers`).
 """
 
 from __future__ import annotations
@@ -21,6 +24,8 @@ from flotsim.case.build import GaugeSet, build_gauges
 from flotsim.io.netcdf import FieldWriter
 from flotsim.io.tables import CsvWriter
 from flotsim.model import BodyModel, Model
+from flotsim.simulation import linear_in_time
+from flotsim.swe.model import cell_velocities
 
 if TYPE_CHECKING:
     from flotsim.case.load import Case
@@ -40,7 +45,7 @@ def scheduled_outputs(case: Case, model: Model, out: Path) -> list:
     outputs: list = []
     if spec.gauges:
         outputs.append(GaugeOutput(out / "gauges.csv", build_gauges(case, flow.grid),
-                                   spec.time.gauge_interval))
+                                   spec.time.gauge_interval, flow.parameters.dry_depth))
     if spec.structures:
         flow.update_diagnostics()  # wall forces of the initial state, for the first row
         outputs.append(StructureForceOutput(out / "structure_forces.csv",
@@ -68,20 +73,54 @@ def step_observers(case: Case, model: Model, out: Path) -> list:
 
 
 class GaugeOutput:
-    """``gauges.csv``: depth, level and velocity at each gauge, long format."""
+    """``gauges.csv``: depth, level and velocity at each gauge, long format.
 
-    def __init__(self, path: Path, gauges: GaugeSet, interval: float):
+    A time series (:class:`flotsim.simulation.SeriesOutput`): at an output time inside a step
+    the depth, level and unit discharges of the gauge cells are interpolated linearly in time
+    between the states before and after the step, and the velocity is the interpolated
+    discharge over the interpolated depth (0 where that is at most ``dry_depth``): a
+    mass-weighted mean of the two velocities, so water reaching a dry gauge within the step
+    moves at the speed it has, not at a fraction of it.
+
+    Parameters
+    ----------
+    path : Path
+        The CSV file.
+    gauges : GaugeSet
+        Names and cells of the gauges.
+    interval : float
+        Output interval (s).
+    dry_depth : float
+        Depth (m) at or below which a cell is dry (velocity 0), the flow's.
+    """
+
+    def __init__(self, path: Path, gauges: GaugeSet, interval: float,
+                 dry_depth: float = 1e-9):
         self.interval = interval
         self.gauges = gauges
+        self.dry_depth = float(dry_depth)
         self._writer = CsvWriter(path, GAUGE_HEADER)
 
-    def write(self, model: Model) -> None:
-        # sampled at the gauge cells only, not from whole-grid depth and velocity arrays
-        at = model.flow.sample_cells(self.gauges.rows, self.gauges.cols)
+    def sample(self, model: Model) -> dict[str, np.ndarray]:
+        """Depth (m), level (m), unit discharges ``qx``, ``qy`` (m^2/s) of the gauge cells,
+        read at those cells only, not from whole-grid arrays."""
+        return model.flow.sample_conserved(self.gauges.rows, self.gauges.cols)
+
+    def record(self, time: float, before: dict[str, np.ndarray] | None,
+               after: dict[str, np.ndarray], weight: float) -> None:
+        """Append the rows of output time ``time`` (s), ``weight`` of the way from the sample
+        ``before`` to ``after`` (``after`` itself when ``before`` is None)."""
+        at = after if before is None else {
+            k: linear_in_time(before[k], v, weight) for k, v in after.items()}
+        u, v = cell_velocities(at["depth"], at["qx"], at["qy"], self.dry_depth)
         self._writer.write_columns({
-            "time": model.time, "gauge": self.gauges.names, "depth": at["depth"],
-            "level": at["level"], "u": at["u"], "v": at["v"],
+            "time": time, "gauge": self.gauges.names, "depth": at["depth"],
+            "level": at["level"], "u": u, "v": v,
         })
+
+    def write(self, model: Model) -> None:
+        """Append the rows of the current state (at ``model.time``)."""
+        self.record(model.time, None, self.sample(model), 1.0)
 
     def close(self) -> None:
         self._writer.close()
@@ -99,17 +138,35 @@ class StructureForceOutput:
                                      if debris else [])
         self._writer = CsvWriter(path, header)
 
-    def write(self, model: Model | BodyModel) -> None:
-        fluid = model.flow.structure_forces()
-        cols = {"time": model.time, "structure": self.names}
+    def sample(self, model: Model | BodyModel) -> dict[str, np.ndarray]:
+        """The forces of the last step (N, each shape (n, 2)): ``fluid``, and ``contact``
+        (of the bodies) with debris."""
+        out = {"fluid": model.flow.structure_forces()}
         if self.debris:
-            contact = model.structure_contact_forces()
+            out["contact"] = model.structure_contact_forces()
+        return out
+
+    def record(self, time: float, before: dict[str, np.ndarray] | None,
+               after: dict[str, np.ndarray], weight: float) -> None:
+        """Append the rows of output time ``time`` (s): the forces ``weight`` of the way
+        from the sample ``before`` to ``after`` (each the force of the step ending there,
+        as when a step lands on ``time``; ``after`` itself when ``before`` is None)."""
+        at = after if before is None else {
+            k: linear_in_time(before[k], v, weight) for k, v in after.items()}
+        fluid = at["fluid"]
+        cols = {"time": time, "structure": self.names}
+        if self.debris:
+            contact = at["contact"]
             total = fluid + contact
             cols.update(fx=total[:, 0], fy=total[:, 1], fx_fluid=fluid[:, 0],
                         fy_fluid=fluid[:, 1], fx_debris=contact[:, 0], fy_debris=contact[:, 1])
         else:
             cols.update(fx=fluid[:, 0], fy=fluid[:, 1])
         self._writer.write_columns(cols)
+
+    def write(self, model: Model | BodyModel) -> None:
+        """Append the rows of the current state (at ``model.time``)."""
+        self.record(model.time, None, self.sample(model), 1.0)
 
     def close(self) -> None:
         self._writer.close()
@@ -218,26 +275,67 @@ class DebrisOutput:
     Columns ``time,body,x,y,heading,u,v,omega,draft,grounded``: time (s), name, centre (m),
     heading (degrees counter-clockwise from +x, as in the case file), velocity (m/s), yaw rate
     (degrees/s), immersed height (m) and 0/1 for grounded.
+
+    A time series (:class:`flotsim.simulation.SeriesOutput`): at an output time inside a step
+    the bodies' states are interpolated linearly in time between the states before and after
+    the step (the heading along the shorter turn, whatever multiple of 2 pi the model added);
+    ``grounded`` is that of the nearer of the two states; the rows are those of the bodies
+    still in the domain after the step.
     """
+
+    #: the interpolated columns of a sample (heading apart)
+    LINEAR = ("x", "y", "u", "v", "omega", "draft")
 
     def __init__(self, path: Path, interval: float):
         self.interval = interval
         self._writer = CsvWriter(path, DEBRIS_HEADER)
 
-    def write(self, model: CoupledModel) -> None:
-        """Append one row per body still in the domain."""
+    def sample(self, model: CoupledModel) -> dict[str, np.ndarray]:
+        """Copies of the bodies' state (each shape (n,)): ``names``, ``active``, centre
+        ``x``, ``y`` (m), ``heading`` (rad), ``u``, ``v`` (m/s), ``omega`` (rad/s), ``draft``
+        (m), ``grounded`` (bool)."""
         b = model.bodies
-        a = b.active
+        d = model.diagnostics()
+        return {"names": np.array(b.names, dtype=object), "active": b.active.copy(),
+                "x": b.x.copy(), "y": b.y.copy(),
+                "heading": b.heading.copy(), "u": b.u.copy(), "v": b.v.copy(),
+                "omega": b.omega.copy(), "draft": d.immersion.copy(),
+                "grounded": d.grounded.copy()}
+
+    @classmethod
+    def between(cls, before: dict[str, np.ndarray], after: dict[str, np.ndarray],
+                weight: float) -> dict[str, np.ndarray]:
+        """The bodies' state ``weight`` (in [0, 1]) of the way from ``before`` to ``after``
+        (samples of :meth:`sample`)."""
+        if weight >= 1.0:
+            return after
+        at = {k: linear_in_time(before[k], after[k], weight) for k in cls.LINEAR}
+        turn = after["heading"] - before["heading"]
+        turn -= 2.0 * np.pi * np.round(turn / (2.0 * np.pi))
+        at["heading"] = after["heading"] - (1.0 - weight) * turn
+        at["grounded"] = after["grounded"] if weight >= 0.5 else before["grounded"]
+        at["names"], at["active"] = after["names"], after["active"]
+        return at
+
+    def record(self, time: float, before: dict[str, np.ndarray] | None,
+               after: dict[str, np.ndarray], weight: float) -> None:
+        """Append one row per body in the domain at output time ``time`` (s), ``weight`` of
+        the way from the sample ``before`` to ``after`` (``after`` itself when ``before``
+        is None)."""
+        at = after if before is None else self.between(before, after, weight)
+        a = at["active"]
         if not np.any(a):
             return
-        d = model.diagnostics()
-        names = np.array(b.names, dtype=object)[a]
         self._writer.write_columns({
-            "time": model.time, "body": names, "x": b.x[a], "y": b.y[a],
-            "heading": np.degrees(b.heading[a]), "u": b.u[a], "v": b.v[a],
-            "omega": np.degrees(b.omega[a]), "draft": d.immersion[a],
-            "grounded": d.grounded[a].astype(np.int64),
+            "time": time, "body": at["names"][a],
+            "x": at["x"][a], "y": at["y"][a], "heading": np.degrees(at["heading"][a]),
+            "u": at["u"][a], "v": at["v"][a], "omega": np.degrees(at["omega"][a]),
+            "draft": at["draft"][a], "grounded": at["grounded"][a].astype(np.int64),
         })
+
+    def write(self, model: CoupledModel) -> None:
+        """Append one row per body still in the domain (at ``model.time``)."""
+        self.record(model.time, None, self.sample(model), 1.0)
 
     def close(self) -> None:
         """Close the file."""
@@ -278,6 +376,14 @@ class ImpactOutput:
         """Append the contact events that ended since the last call."""
         self._flush(model.pending_impacts)
         model.pending_impacts = []
+
+    def sample(self, model: CoupledModel) -> None:
+        """Nothing: the rows are events with their own times, not states."""
+
+    def record(self, time: float, before: None, after: None, weight: float) -> None:
+        """Append the contact events that ended since the last call (after the step that
+        crossed the output time ``time``, s): a time series that shortens no step."""
+        self.write(self._model)
 
     def close(self) -> None:
         """Append the remaining events (including those still open) and close the file."""

@@ -1,8 +1,17 @@
 """The run loop: clock, CFL time step, output schedules, progress, blow-up handling.
 
 ``Simulation`` runs any :class:`flotsim.model.Model` (the shallow-water model, or the coupled
-flow + debris model), calling the scheduled outputs of :mod:`flotsim.outputs` at exact output
-times.
+flow + debris model) and calls the scheduled outputs of :mod:`flotsim.outputs` at their times.
+
+**Output times and steps.**  The steps land exactly on the times of the outputs that show
+whole states (``fields.nc``: :class:`Output`) and on the end time.  The time series
+(gauges, structure forces, debris tracks, impacts: :class:`SeriesOutput`) do not shorten any
+step: the run loop samples them before a step that crosses one of their times and after it,
+and each series records the state at its stated times by linear interpolation in time between
+the two samples (:func:`linear_in_time`).  The scheme is second order in time, so the
+interpolation error, O(dt^2) times the second time derivative, is of the scheme's own order;
+it also keeps every interpolated value between the values of the two states (no new extrema,
+depths stay non-negative), which a higher-order interpolation would not at a front.
 """
 
 from __future__ import annotations
@@ -11,20 +20,63 @@ import math
 import sys
 import time as _time
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
 
 from flotsim.errors import BlowUpError, FlotsimError
 from flotsim.model import Model
 
 
 class Output(Protocol):
-    """A scheduled output: ``interval`` (s) and ``write(model)`` at each multiple of it."""
+    """A scheduled output: ``interval`` (s) and ``write(model)`` at each multiple of it (the
+    steps land on those times exactly)."""
 
     interval: float
 
     def write(self, model: Any) -> None: ...
 
     def close(self) -> None: ...
+
+
+@runtime_checkable
+class SeriesOutput(Output, Protocol):
+    """A scheduled time series, recorded at its times without shortening a step.
+
+    ``sample(model)`` takes what the series needs of the current state (a few values, never
+    whole grids); ``record(time, before, after, weight)`` writes the row of the output time
+    ``time`` (s) from the samples of the states before and after the step that crossed it,
+    ``weight = (time - t_before) / (t_after - t_before)`` in [0, 1].  ``before`` is None when
+    ``time`` is the time of ``after`` (then ``record`` writes ``after`` exactly, as
+    ``write(model)`` does).
+    """
+
+    def sample(self, model: Any) -> Any: ...
+
+    def record(self, time: float, before: Any, after: Any, weight: float) -> None: ...
+
+
+def linear_in_time(before: np.ndarray, after: np.ndarray, weight: float) -> np.ndarray:
+    """Values between two states, linear in time: ``(1 - w) before + w after``.
+
+    Parameters
+    ----------
+    before, after : ndarray
+        Values at the start and the end of a step (any units, same shape).
+    weight : float
+        Fraction of the step elapsed, in [0, 1]; 0 gives ``before`` and 1 ``after``
+        exactly (bit for bit).
+
+    Returns
+    -------
+    ndarray
+        The interpolated values, between ``before`` and ``after`` elementwise.
+    """
+    if weight >= 1.0:
+        return after
+    if weight <= 0.0:
+        return before
+    return (1.0 - weight) * before + weight * after
 
 
 class Observer(Protocol):
@@ -60,10 +112,23 @@ class RunStats:
     simulated_time: float = 0.0
     wall_seconds: float = 0.0
     cells: int = 0
+    #: range of the stable steps (s): the CFL steps the scheme chose, before any step was
+    #: shortened to land on an output time or the end
     min_time_step: float = math.inf
     max_time_step: float = 0.0
     status: str = "running"
     extra: dict = field(default_factory=dict)
+    #: smallest step actually taken (s), shortened ones included
+    min_step_taken: float = math.inf
+
+    def count_step(self, stable: float, taken: float) -> None:
+        """Enter one step: its stable (CFL) step and the step taken (s); a stable step that
+        is not finite (nothing moves) leaves the stable range as it is."""
+        self.steps += 1
+        self.min_step_taken = min(self.min_step_taken, taken)
+        if math.isfinite(stable):
+            self.min_time_step = min(self.min_time_step, stable)
+            self.max_time_step = max(self.max_time_step, stable)
 
     @property
     def cell_updates_per_second(self) -> float:
@@ -72,7 +137,7 @@ class RunStats:
 
 
 class Simulation:
-    """Run a model to ``end`` seconds with outputs at exact times.
+    """Run a model to ``end`` seconds with outputs at their stated times.
 
     Parameters
     ----------
@@ -83,11 +148,14 @@ class Simulation:
     cfl : float, optional
         Courant number of the time step (default: the model's ``default_cfl``).
     outputs : list of Output
-        Scheduled outputs; each is written at ``t = 0, interval, 2 interval, ..., end``.
+        Scheduled outputs; each is written at ``t = 0, interval, 2 interval, ..., end``.  The
+        steps land on the times of an :class:`Output` exactly; a :class:`SeriesOutput` is
+        interpolated in time between the steps around each of its times (see the module
+        docstring), so it shortens no step.
     cells : int
         Number of grid cells (for throughput figures).
     min_time_step : float
-        A step below this (s) away from an output time is a collapse: stop with an error.
+        A stable step below this (s) is a collapse: stop with an error.
     progress : bool
         Show a progress bar on stderr (only for runs longer than ~2 s on a terminal).
     checkpointer : flotsim.io.checkpoint.Checkpointer, optional
@@ -98,8 +166,10 @@ class Simulation:
         scheduled outputs; closed at the end like the outputs.
     """
 
-    #: not part of a checkpoint (see :meth:`checkpoint_state`)
-    CHECKPOINT_STATIC = ("checkpointer", "progress", "_start")
+    #: not part of a checkpoint (see :meth:`checkpoint_state`): configuration, and the
+    #: samples of the series outputs, a cache of the current state (taken anew on resume)
+    CHECKPOINT_STATIC = ("checkpointer", "progress", "_start", "_series", "_samples",
+                         "_sampled_at")
 
     def __init__(self, model: Model, end: float, cfl: float | None, outputs: list, cells: int,
                  min_time_step: float = 1e-9, progress: bool = True,
@@ -114,6 +184,9 @@ class Simulation:
         self.progress = progress
         self.stats = RunStats(cells=cells)
         self.checkpointer = checkpointer
+        self._series = [isinstance(o, SeriesOutput) for o in self.outputs]
+        self._samples: dict[int, Any] = {}
+        self._sampled_at: tuple[int, float] | None = None
 
     def checkpoint_state(self) -> dict:
         """The whole run: model, outputs, schedules, statistics and every other attribute
@@ -127,15 +200,59 @@ class Simulation:
         from flotsim.io.checkpoint import restore_attributes
 
         restore_attributes(self, state, self.CHECKPOINT_STATIC)
+        stats = self.stats
+        if stats.steps and math.isinf(stats.min_step_taken):
+            # a checkpoint written before the stable range was kept apart (issue 28) holds
+            # only the smallest step taken, under the name of the smallest stable step
+            stats.min_step_taken = stats.min_time_step
+        self._samples, self._sampled_at = {}, None
 
-    def _write_due(self, t: float) -> None:
-        for out, sched in zip(self.outputs, self.schedules, strict=True):
-            while sched.next_time <= t * (1 + 1e-12) + 1e-12:
-                out.write(self.model)
+    @staticmethod
+    def _due(sched: Schedule, t: float) -> bool:
+        """Whether the next time of ``sched`` is at or before ``t`` (s), to round-off."""
+        return sched.next_time <= t * (1 + 1e-12) + 1e-12
+
+    def _sample(self, index: int) -> Any:
+        """The sample of series output ``index`` of the current state, taken once per state
+        (the state after a step is also the state before the next)."""
+        model = self.model
+        at = (model.steps, model.time)
+        if self._sampled_at != at:
+            self._samples, self._sampled_at = {}, at
+        if index not in self._samples:
+            self._samples[index] = self.outputs[index].sample(model)
+        return self._samples[index]
+
+    def _samples_before(self, t_next: float) -> dict[int, Any]:
+        """Samples of the current state for the series outputs with a time inside the coming
+        step, which ends at ``t_next`` (s)."""
+        return {k: self._sample(k) for k, sched in enumerate(self.schedules)
+                if self._series[k] and self._due(sched, t_next) and sched.next_time < t_next}
+
+    def _write_due(self, t: float, t_before: float | None = None,
+                   before: dict[int, Any] | None = None) -> None:
+        """Write every output time up to ``t`` (s), the current time.  Series outputs with a
+        time inside the step from ``t_before`` (s) are interpolated between their samples
+        ``before`` (of the state at ``t_before``) and the current state."""
+        before = before or {}
+        for k, (out, sched) in enumerate(zip(self.outputs, self.schedules, strict=True)):
+            while self._due(sched, t):
+                t_out = sched.next_time
+                if not self._series[k]:
+                    out.write(self.model)
+                elif k in before and t_out < t:
+                    weight = min(max((t_out - t_before) / (t - t_before), 0.0), 1.0)
+                    out.record(t_out, before[k], self._sample(k), weight)
+                else:  # the step ended on this time
+                    out.record(self.model.time, None, self._sample(k), 1.0)
                 sched.k += 1
 
     def _next_event(self) -> float:
-        return min(min((s.next_time for s in self.schedules), default=math.inf), self.end)
+        """The next time a step must land on (s): an output time of a non-series output, or
+        the end."""
+        times = (s.next_time for s, series in zip(self.schedules, self._series, strict=True)
+                 if not series)
+        return min(min(times, default=math.inf), self.end)
 
     def run(self) -> RunStats:
         """Advance to the end time; returns the run figures.
@@ -162,17 +279,17 @@ class Simulation:
                         f"time step collapsed to {dt_stable:.3g} s at t = {model.time:.6g} s "
                         f"(a velocity or depth grew without bound; {model.instability_site()})",
                         time=model.time)
-                dt = min(dt_stable, event - model.time)
-                hit = dt >= event - model.time
+                t_before = model.time
+                dt = min(dt_stable, event - t_before)
+                hit = dt >= event - t_before
+                before = self._samples_before(event if hit else t_before + dt)
                 model.time_step(dt)
                 if hit:
                     model.time = event
-                self.stats.steps += 1
-                self.stats.min_time_step = min(self.stats.min_time_step, dt)
-                self.stats.max_time_step = max(self.stats.max_time_step, dt)
+                self.stats.count_step(dt_stable, dt)
                 for obs in self.observers:
                     obs.after_step(model)
-                self._write_due(model.time)
+                self._write_due(model.time, t_before, before)
                 if self.checkpointer is not None:
                     self._checkpoint()
                 if bar is not None:

@@ -13,7 +13,8 @@ attributes that :data:`STATIC_ATTRIBUTES` lists as configuration rebuilt from th
 random generator and nested stateful object is kept; an attribute of any other type raises
 ``TypeError`` naming it, so a newly added attribute is either checkpointed or declared
 static, never silently dropped.  A restore into an object whose attributes differ from the
-checkpoint's (another flotsim version) is refused.
+checkpoint's (another flotsim version) is refused; a dataclass value (e.g. the run's
+statistics) may lack fields added since that have a default, which then take it.
 
 **File** ``checkpoint.npz`` in the run folder (the latest checkpoint only): a NumPy ``.npz``
 archive (no pickles) holding every array as ``a<k>.npy`` and the tree of everything else as
@@ -85,6 +86,7 @@ STATIC_ATTRIBUTES: dict[str, tuple[str, ...]] = {
     "flotsim.coupling.model.CoupledModel": (
         "params", "dem_params", "_free_params", "walls", "structures", "_fa", "_entries"),
     "flotsim.outputs.ImpactOutput": ("_model",),
+    "flotsim.outputs.GaugeOutput": ("dry_depth",),
 }
 
 _REOPEN: contextvars.ContextVar[bool] = contextvars.ContextVar("flotsim_reopen", default=False)
@@ -216,12 +218,18 @@ def _build_dataclass(qualname: str, fields: dict) -> Any:
         raise CheckpointError(f"checkpoint names a class this flotsim lacks ({qualname})"
                               ) from None
     names = {f.name for f in dataclasses.fields(cls)}
-    if names != set(fields):
+    added = {f.name: f for f in dataclasses.fields(cls)
+             if f.name not in fields and (f.default is not dataclasses.MISSING
+                                          or f.default_factory is not dataclasses.MISSING)}
+    if names != set(fields) | set(added):
         raise CheckpointError(f"checkpoint's {name} has fields {sorted(fields)}, this flotsim's "
                               f"has {sorted(names)}")
     obj = cls.__new__(cls)
     for key, val in fields.items():
         object.__setattr__(obj, key, val)
+    for key, f in added.items():  # a field added since, with a default: that default
+        value = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+        object.__setattr__(obj, key, value)
     return obj
 
 

@@ -45,6 +45,16 @@ DEFAULT_CFL_1D = 0.8
 NO_MAXIMA = kernels.no_maxima()
 
 
+def cell_velocities(depth: np.ndarray, qx: np.ndarray, qy: np.ndarray,
+                    dry_depth: float) -> tuple[np.ndarray, np.ndarray]:
+    """Velocities ``(u, v)`` (m/s) of cells with depth ``depth`` (m) and unit discharges
+    ``qx``, ``qy`` (m^2/s): ``q / h`` where ``h > dry_depth`` (m), 0 in dry cells (the rule
+    of the ``u``, ``v`` views)."""
+    wet = depth > dry_depth
+    safe = np.where(wet, depth, 1.0)
+    return np.where(wet, qx / safe, 0.0), np.where(wet, qy / safe, 0.0)
+
+
 @dataclass(frozen=True)
 class SWEParameters:
     """Physical and numerical parameters of the shallow-water model.
@@ -348,14 +358,25 @@ class ShallowWaterModel(Model):
         rows, cols : (n,) int arrays
             Interior cell indices ``j, i`` (0-based, unpadded).
         """
+        at = self.sample_conserved(rows, cols)
+        u, v = cell_velocities(at["depth"], at["qx"], at["qy"], self.parameters.dry_depth)
+        return {"depth": at["depth"], "level": at["level"], "u": u, "v": v}
+
+    def sample_conserved(self, rows: np.ndarray, cols: np.ndarray) -> dict[str, np.ndarray]:
+        """Depth (m), level (m, absolute) and unit discharges ``qx``, ``qy`` (m^2/s) of the
+        cells ``(rows, cols)`` only: the state the scheme advances, which gauges interpolate
+        in time (:func:`cell_velocities` gives the velocities of :meth:`sample_cells`).
+
+        Parameters
+        ----------
+        rows, cols : (n,) int arrays
+            Interior cell indices ``j, i`` (0-based, unpadded).
+        """
         j = np.asarray(rows, dtype=np.int64) + 1
         i = np.asarray(cols, dtype=np.int64) + 1
-        h = np.maximum(self._eta[j, i] - self._z[j, i], 0.0)
-        wet = h > self.parameters.dry_depth
-        safe = np.where(wet, h, 1.0)
-        return {"depth": h, "level": self._eta[j, i] + self.datum,
-                "u": np.where(wet, self._qx[j, i] / safe, 0.0),
-                "v": np.where(wet, self._qy[j, i] / safe, 0.0)}
+        eta = self._eta[j, i]
+        return {"depth": np.maximum(eta - self._z[j, i], 0.0), "level": eta + self.datum,
+                "qx": self._qx[j, i], "qy": self._qy[j, i]}
 
     @property
     def source_x(self) -> np.ndarray:
