@@ -315,3 +315,35 @@ def test_run_loop_state_includes_any_observer_attribute(tmp_path):
     assert fresh.observers[0].calls == 5 and fresh.stats.steps == 5
     assert np.array_equal(fresh.observers[0].max_depth, sim.model.depth)
     assert np.array_equal(fresh.model.depth, sim.model.depth)
+
+
+def test_run_loop_checkpoint_of_before_the_stable_step_range_restores(tmp_path):
+    """A checkpoint written before summary.json kept the stable steps apart from the steps
+    taken (issue 28) has no ``min_step_taken`` in its run statistics: it restores, its
+    ``min_time_step`` (then the smallest step taken) becomes ``min_step_taken``; a field
+    this flotsim does not know is still refused."""
+    from flotsim.simulation import Simulation
+
+    case = loads(CASE)
+
+    def loop():
+        model = build_model(case)
+        return Simulation(model, 1.0, 0.45, [], cells=model.grid.cells, progress=False)
+
+    sim = loop()
+    _advance(sim.model, 3)
+    for stable, taken in ((3e-3, 3e-3), (2e-3, 1e-5), (4e-3, 4e-3)):
+        sim.stats.count_step(stable, taken)
+    assert (sim.stats.min_time_step, sim.stats.min_step_taken) == (2e-3, 1e-5)
+    meta, arrays = ck.encode_tree(ck.state_of(sim))
+    meta = json.loads(json.dumps(meta))
+    fields = meta["__dict__"]["stats"]["fields"]
+    del fields["min_step_taken"]
+    fields["min_time_step"] = 1e-5  # what the run loop then counted under this name
+    fresh = loop()
+    ck.restore_of(fresh, ck.decode_tree(meta, arrays))
+    assert fresh.stats.steps == 3 and fresh.stats.min_step_taken == 1e-5
+    assert np.array_equal(fresh.model.depth, sim.model.depth)
+    fields["unknown_figure"] = 1.0
+    with pytest.raises(ck.CheckpointError, match="unknown_figure"):
+        ck.restore_of(loop(), ck.decode_tree(meta, arrays))
