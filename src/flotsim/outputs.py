@@ -25,7 +25,7 @@ from flotsim.io.netcdf import FieldWriter
 from flotsim.io.tables import CsvWriter
 from flotsim.model import BodyModel, Model
 from flotsim.simulation import linear_in_time
-from flotsim.swe.model import cell_velocities
+from flotsim.swe.model import SWEParameters, cell_velocities
 
 if TYPE_CHECKING:
     from flotsim.case.load import Case
@@ -91,11 +91,12 @@ class GaugeOutput:
     interval : float
         Output interval (s).
     dry_depth : float
-        Depth (m) at or below which a cell is dry (velocity 0), the flow's.
+        Depth (m) at or below which a cell is dry (velocity 0): the flow's
+        ``parameters.dry_depth`` (default: that of :class:`~flotsim.swe.model.SWEParameters`).
     """
 
     def __init__(self, path: Path, gauges: GaugeSet, interval: float,
-                 dry_depth: float = 1e-9):
+                 dry_depth: float = SWEParameters.dry_depth):
         self.interval = interval
         self.gauges = gauges
         self.dry_depth = float(dry_depth)
