@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from flotsim.coupling import CoupledModel
-from flotsim.coupling.forces import force_outputs
 from flotsim.errors import UserError
 from flotsim.grid import Grid
 from flotsim.io.checkpoint import decode_tree, encode_tree
@@ -21,11 +20,7 @@ BED = 250.0
 
 def _never_sleep(model: CoupledModel) -> CoupledModel:
     """The reference: every body goes through the full exchange in every step."""
-    def awake():
-        model._asleep.fill(False)
-        return force_outputs(model.bodies.n)
-
-    model._find_sleepers = awake
+    model._sleep_speed = -1.0
     return model
 
 

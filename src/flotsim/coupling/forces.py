@@ -68,8 +68,8 @@ from flotsim.dem.shapes import ray_through_box
 from flotsim.dem.shapes import segment_area_scalar as _segment_area
 from flotsim.dem.shapes import volume_below_scalar as _volume_below
 
-__all__ = ["FluidForces", "body_centre", "body_height", "face_geometry", "face_ray",
-           "fluid_forces", "force_kernel", "force_law", "force_outputs"]
+__all__ = ["FluidForces", "as_fluid_forces", "body_centre", "body_height", "face_geometry",
+           "face_ray", "fluid_forces", "force_kernel", "force_law", "force_outputs"]
 
 
 @dataclass
@@ -257,7 +257,7 @@ def _body_force(i, flow, bodies, inv_water, law, asleep, out):
     """Fluid force, torque, bed load and grounding of body ``i`` (see the module docstring):
     ``F = sum_faces rho g (s_B^2 - s_F^2) b / 2 + a_t sum_strips c rho q |q| s b``.  A
     sleeping body (``asleep[i]``, :mod:`flotsim.coupling.sleep`) is left as it is: its
-    outputs were written by the sleep test (zero force, :func:`body_centre`)."""
+    outputs are written by the pass that found it asleep (zero force, :func:`body_centre`)."""
     if asleep[i]:
         return
     eta_c, uc, vc, z_bottom, top, s_c = body_centre(i, flow, bodies, law, out)
@@ -408,9 +408,7 @@ def force_law(samples: int, water_density: float, gravity: float, beta: float,
 
 def fluid_forces(state: BodyState, flow: FlowArrays, *, water_density: float, gravity: float,
                  beta: float, dynamic_coefficient: float, dt: float, samples: int,
-                 inv_water_mass: NDArray[np.float64] | None = None,
-                 asleep: NDArray[np.bool_] | None = None,
-                 out: ForceOut | None = None) -> FluidForces:
+                 inv_water_mass: NDArray[np.float64] | None = None) -> FluidForces:
     """Fluid forces and bed loads of all bodies for a flow step of ``dt`` seconds.
 
     Parameters
@@ -434,28 +432,22 @@ def fluid_forces(state: BodyState, flow: FlowArrays, *, water_density: float, gr
         1 / M (1/kg) of the water each body exchanges momentum with (two-way coupling): the
         step factor of the dynamic force then relaxes body and water towards each other.
         Omitted: 0 (the flow is not changed by the bodies).
-    asleep : ndarray of bool, shape (n,), optional
-        Bodies that sleep in this step, whose outputs :func:`flotsim.coupling.sleep.
-        sleeping_bodies` has already written into ``out`` (zero force and torque, the centre
-        state); they are skipped.  Omitted: none.
-    out : ForceOut, optional
-        The output arrays (:func:`force_outputs`; needed with ``asleep``).  Omitted: new ones.
 
     Returns
     -------
     FluidForces
     """
     n = state.n
-    if out is None:
-        if asleep is not None:
-            raise ValueError("fluid_forces: asleep needs the out arrays it was written into")
-        out = force_outputs(n)
+    out = force_outputs(n)
     inv_water = np.zeros(n) if inv_water_mass is None else inv_water_mass
     law = force_law(samples, water_density, gravity, beta, dynamic_coefficient, dt)
     kernel = force_kernel if n >= PARALLEL_BODIES else force_kernel_serial
-    skip = np.zeros(n, dtype=np.bool_) if asleep is None else asleep
-    kernel(flow, body_arrays(state), inv_water, law, skip, out)
-    force, torque, load, grounded = out.force, out.torque, out.bed_load, out.grounded
-    immersion, depth, dynamic = out.immersion, out.depth, out.dynamic
-    return FluidForces(force=force, torque=torque, bed_load=load, grounded=grounded,
-                       immersion=immersion, depth=depth, dynamic=dynamic)
+    kernel(flow, body_arrays(state), inv_water, law, np.zeros(n, dtype=np.bool_), out)
+    return as_fluid_forces(out)
+
+
+def as_fluid_forces(out: ForceOut) -> FluidForces:
+    """The :class:`FluidForces` of the force kernel's outputs (the same arrays)."""
+    return FluidForces(force=out.force, torque=out.torque, bed_load=out.bed_load,
+                       grounded=out.grounded, immersion=out.immersion, depth=out.depth,
+                       dynamic=out.dynamic)

@@ -31,17 +31,18 @@ from numba import get_num_threads
 from numpy.typing import NDArray
 
 from flotsim.compiling import CompilePart
-from flotsim.coupling.bundles import Entries, ForceOut, body_arrays
+from flotsim.coupling.body_pass import body_pass, body_pass_serial
+from flotsim.coupling.bundles import Entries, body_arrays
 from flotsim.coupling.exchange import limit_exchange
 from flotsim.coupling.forces import (
     FluidForces,
+    as_fluid_forces,
     body_height,
     fluid_forces,
     force_law,
     force_outputs,
 )
 from flotsim.coupling.guard import Capsules, contacts_possible, travel_bound
-from flotsim.coupling.sleep import sleeping_bodies, sleeping_bodies_serial
 from flotsim.coupling.spreading import (
     PARALLEL_BODIES,
     clear_sources,
@@ -49,8 +50,6 @@ from flotsim.coupling.spreading import (
     drying_shares,
     drying_shares_serial,
     footprint_counts,
-    footprint_water,
-    footprint_water_serial,
     spread_counter_forces,
 )
 from flotsim.dem import (
@@ -220,6 +219,9 @@ class CoupledModel(BodyModel):
         self._entries = Entries(self._touched, self._share, self._start, self._count,
                                 self._water, self._cell_weight)
         self._asleep = np.zeros(bodies.n, dtype=np.bool_)
+        self._inv_water = np.zeros(bodies.n)
+        #: the sleep speed the pass uses (m/s; negative: no body sleeps)
+        self._sleep_speed = float(self.params.sleep_speed)
         self._lost_share = np.zeros(bodies.n)
         self._removed = np.zeros(2)
         self._n_touched = 0
@@ -287,41 +289,30 @@ class CoupledModel(BodyModel):
         return dt
 
     def fluid_forces(self, dt: float,
-                     inv_water_mass: NDArray[np.float64] | None = None,
-                     asleep: NDArray[np.bool_] | None = None,
-                     out: ForceOut | None = None) -> FluidForces:
+                     inv_water_mass: NDArray[np.float64] | None = None) -> FluidForces:
         """Fluid forces on the bodies from the current state, for a step of ``dt`` s (before
-        the bound of :mod:`flotsim.coupling.exchange`; ``inv_water_mass``, ``asleep`` and
-        ``out`` as in :func:`flotsim.coupling.forces.fluid_forces`)."""
+        the bound of :mod:`flotsim.coupling.exchange`; ``inv_water_mass`` as in
+        :func:`flotsim.coupling.forces.fluid_forces`); no body sleeps."""
         p = self.flow.parameters
         return fluid_forces(self.bodies, self._fa, water_density=p.water_density,
                             gravity=p.gravity, beta=self.params.beta,
                             dynamic_coefficient=self.params.dynamic_coefficient, dt=dt,
-                            samples=self.params.face_samples, inv_water_mass=inv_water_mass,
-                            asleep=asleep, out=out)
+                            samples=self.params.face_samples, inv_water_mass=inv_water_mass)
 
-    def _find_sleepers(self) -> ForceOut:
-        """Mark the bodies that sleep in this step (:mod:`flotsim.coupling.sleep`); returns
-        the force outputs, written for them."""
+    def _exchange_pass(self, dt: float) -> FluidForces:
+        """The pass over the bodies of :mod:`flotsim.coupling.body_pass`: which sleep, the
+        water under the others' footprints, and every body's fluid force for a step of
+        ``dt`` s (before the bound of :mod:`flotsim.coupling.exchange`)."""
         b = self.bodies
         p = self.flow.parameters
         out = force_outputs(b.n)
         law = force_law(self.params.face_samples, p.water_density, p.gravity,
-                        self.params.beta, self.params.dynamic_coefficient, 0.0)
-        kernel = sleeping_bodies if b.n >= PARALLEL_BODIES else sleeping_bodies_serial
-        kernel(self._fa, body_arrays(b), float(self.params.sleep_speed), law, self._asleep,
-               out)
-        return out
-
-    def _footprint_water(self) -> None:
-        """Entries, shares, exchange mass and mean velocity of the water under each body
-        that is awake."""
-        fa = self._fa
-        b = self.bodies
-        kernel = footprint_water if b.n >= PARALLEL_BODIES else footprint_water_serial
-        self._n_touched = kernel(fa, body_arrays(b), self._counts, self._h_wet,
-                                 self.flow.parameters.water_density, self._entries,
-                                 self._asleep, get_num_threads())
+                        self.params.beta, self.params.dynamic_coefficient, dt)
+        kernel = body_pass if b.n >= PARALLEL_BODIES else body_pass_serial
+        self._n_touched = kernel(self._fa, body_arrays(b), self._counts, self._h_wet,
+                                 self._entries, self._sleep_speed, law, self.params.two_way,
+                                 self._inv_water, self._asleep, out, get_num_threads())
+        return as_fluid_forces(out)
 
     def _clear_sources(self) -> None:
         """Zero the momentum source where the previous step wrote it."""
@@ -381,12 +372,7 @@ class CoupledModel(BodyModel):
         clock = time.perf_counter
         t0 = clock()
         self._clear_sources()  # before the entries of this step overwrite the last ones
-        out = self._find_sleepers()
-        self._footprint_water()
-        water_mass = self._water[:, 0]
-        inv_water = (np.divide(1.0, water_mass, out=np.zeros(b.n), where=water_mass > 0.0)
-                     if two_way else None)
-        forces = self.fluid_forces(dt, inv_water, self._asleep, out)
+        forces = self._exchange_pass(dt)
         self.sleeping_body_steps += int(np.count_nonzero(self._asleep))
         limited = limit_exchange(forces.force, forces.torque, body_arrays(b), self._water, dt,
                                  self.one_dimensional, two_way, self._removed)

@@ -26,24 +26,24 @@ Two cases:
   six orders above the round-off velocities of a lake at rest at +250 m and nine below any
   flow that moves debris).  ``eps = 0`` keeps only the dry case and the exactly still one.
 
-A sleeping body still gets its bed load, grounding, immersion and centre depth from the
-centre sample (the DEM needs them for bed friction), and it is still stepped by the DEM, so
-contacts wake it as before; the flow wakes it in the first step whose state breaks the test.
+The test runs in the pass over the bodies of :mod:`flotsim.coupling.body_pass`, before
+their footprint and force.  A sleeping body still gets its bed load, grounding, immersion
+and centre depth from the centre sample (the DEM needs them for bed friction), and it is
+still stepped by the DEM, so contacts wake it as before; the flow wakes it in the first step
+whose state breaks the test.
 """
 
 from __future__ import annotations
 
 import math
 
-from numba import njit, prange
+from numba import njit
 
 from flotsim._jit import HOT as COMPILE
-from flotsim._jit import serial_twin
-from flotsim.coupling.forces import body_centre
 from flotsim.dem import SHAPE_DISC
 from flotsim.dem.shapes import footprint_scalar as _footprint
 
-__all__ = ["body_box", "sleeping_bodies", "sleeping_bodies_serial"]
+__all__ = ["body_box", "body_sleeps"]
 
 
 @njit(**COMPILE)
@@ -126,39 +126,5 @@ def _body_sleeps(i, flow, bodies, eps):
     return True
 
 
-@njit(**COMPILE)
-def _sleep_test(i, flow, bodies, eps, law, asleep, out):
-    """:func:`_body_sleeps` into ``asleep[i]``; a sleeping body's force outputs into ``out``
-    (zero force and torque, its centre state)."""
-    asleep[i] = _body_sleeps(i, flow, bodies, eps)
-    if asleep[i]:
-        body_centre(i, flow, bodies, law, out)
-
-
-@njit(parallel=True, **COMPILE)
-def sleeping_bodies(flow, bodies, eps, law, asleep, out):
-    """Mark in ``asleep`` the bodies that sleep in this step (module docstring) and write
-    their force outputs.
-
-    Parameters
-    ----------
-    flow : PaddedState
-        The padded flow state.
-    bodies : BodyArrays
-        The bodies.
-    eps : float
-        Sleep speed (m/s), >= 0.
-    law : ForceLaw
-        The force law (density and gravity set the bed load of a sleeping body).
-    asleep : ndarray of bool, shape (n,)
-        Written: True where the body sleeps.
-    out : ForceOut
-        The force kernel's outputs: written for the sleeping bodies only (zero force and
-        torque, :func:`flotsim.coupling.forces.body_centre`); the force kernel then skips
-        them.
-    """
-    for i in prange(bodies.x.shape[0]):
-        _sleep_test(i, flow, bodies, eps, law, asleep, out)  # bundles intact (serial body)
-
-
-sleeping_bodies_serial = serial_twin(sleeping_bodies, "sleeping_bodies_serial")
+#: the test of one body, for :mod:`flotsim.coupling.body_pass`
+body_sleeps = _body_sleeps

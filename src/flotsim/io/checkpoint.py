@@ -85,7 +85,7 @@ PAUSE_ENV = "FLOTSIM_TEST_CHECKPOINT_PAUSE"
 STATIC_ATTRIBUTES: dict[str, tuple[str, ...]] = {
     "flotsim.coupling.model.CoupledModel": (
         "params", "dem_params", "_free_params", "walls", "structures", "_fa", "_entries",
-        "_asleep"),
+        "_asleep", "_inv_water", "_sleep_speed"),
     "flotsim.outputs.ImpactOutput": ("_model",),
     "flotsim.outputs.GaugeOutput": ("dry_depth",),
 }
