@@ -30,6 +30,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from _extras import require_extra  # this script's folder is on sys.path
+
 from flotsim.ensemble import run_ensemble
 
 CASE = Path(__file__).resolve().parents[1] / "tests" / "ensemble" / "flume_log.toml"
@@ -78,6 +80,7 @@ SETUPS = (("1 worker  x 1 thread ", 1, 1), ("2 workers x 1 thread ", 2, 1),
 
 
 def main() -> None:
+    require_extra(__file__, "ensemble", "dask", "distributed")
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--members", type=int, default=16)
     ap.add_argument("--end", type=float, default=10.0,

@@ -59,6 +59,10 @@ def _builder(a: argparse.Namespace):
         return (lambda: town_model(a.cell or 0.5, 30.0, "unsplit"),
                 f"town of bench_town.py at {a.cell or 0.5} m")
     if a.case == "seaside":
+        sys.path.insert(0, str(Path(__file__).parent))
+        from _extras import require_extra
+
+        require_extra(__file__, "gis", "rasterio", why="for --case seaside")
         from flotsim.validation import nthmp
         from flotsim.validation.core import default_data_dir
 

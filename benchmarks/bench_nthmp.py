@@ -23,7 +23,8 @@ import time
 from pathlib import Path
 
 import numpy as np
-from bench_town import timed  # this script's folder is on sys.path
+from _extras import require_extra  # this script's folder is on sys.path
+from bench_town import timed
 from numba import get_num_threads
 
 from flotsim.benchmark import dam_break_model
@@ -137,6 +138,7 @@ def metrics(data: Path, which: list[str], coarsen: int, cell: float) -> None:
 
 
 def main() -> None:
+    require_extra(__file__, "gis", "rasterio")  # the bed rasters of both cases
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("data", type=Path, help="folder holding monai_valley_bp7/, "
                     "seaside_oregon_osu/")

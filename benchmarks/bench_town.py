@@ -20,14 +20,13 @@ ratio (issue 12 asks real cases for at least 80 % of the fully wet figure).
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import time
 from dataclasses import replace
 
 import numpy as np
 from numba import get_num_threads
-from shapely import affinity
-from shapely.geometry import box
 
 from flotsim.benchmark import dam_break_model
 from flotsim.grid import Grid
@@ -35,18 +34,36 @@ from flotsim.swe.model import DEFAULT_CFL, ShallowWaterModel, SWEParameters
 from flotsim.swe.structures import Structure
 
 
+def _rotated(x0: float, y0: float, x1: float, y1: float, angle: float,
+             centre: tuple[float, float]) -> np.ndarray:
+    """The corners (m) of the rectangle ``x0..x1 x y0..y1`` turned by ``angle`` degrees
+    (counter-clockwise) about ``centre``, shape (4, 2), in the order and with the rounding of
+    ``shapely.affinity.rotate(shapely.geometry.box(x0, y0, x1, y1), angle, origin=centre)``
+    (so the town is the same without shapely)."""
+    r = angle * math.pi / 180.0
+    c, s = math.cos(r), math.sin(r)
+    c = 0.0 if abs(c) < 2.5e-16 else c
+    s = 0.0 if abs(s) < 2.5e-16 else s
+    cx, cy = centre
+    x = np.array([x1, x1, x0, x0])
+    y = np.array([y0, y1, y1, y0])
+    xoff = cx - cx * c + cy * s
+    yoff = cy - cx * s - cy * c
+    return np.stack([c * x + -s * y + xoff, s * x + c * y + yoff]).T
+
+
 def town_blocks(angle: float) -> list[Structure]:
     """The town's blocks: 20 m x 12 m with 10 m streets, turned by ``angle`` degrees about
     the town's centre, kept where they lie inside x = 150..330 m, y = 20..280 m."""
     blocks = []
     centre = (240.0, 150.0)
-    area = box(150.0, 20.0, 330.0, 280.0)
     for x in np.arange(60.0, 420.0, 30.0):
         for y in np.arange(-60.0, 360.0, 22.0):
-            b = affinity.rotate(box(x, y, x + 20.0, y + 12.0), angle, origin=centre)
-            if area.contains(b):
-                blocks.append(Structure(f"block{len(blocks)}",
-                                        np.asarray(b.exterior.coords)[:-1]))
+            b = _rotated(float(x), float(y), float(x) + 20.0, float(y) + 12.0, angle, centre)
+            # a convex area contains the rectangle if it contains its corners
+            if (b[:, 0].min() >= 150.0 and b[:, 0].max() <= 330.0 and b[:, 1].min() >= 20.0
+                    and b[:, 1].max() <= 280.0):
+                blocks.append(Structure(f"block{len(blocks)}", b))
     return blocks
 
 

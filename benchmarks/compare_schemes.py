@@ -30,6 +30,7 @@ import sys
 from pathlib import Path
 
 import pandas as pd
+from _extras import require_extra  # this script's folder is on sys.path
 
 #: run ``flotsim validate`` with ``SCHEME`` as the default of ``SWEParameters``
 _CHILD = """
@@ -52,6 +53,9 @@ from flotsim.cli import main
 
 sys.exit(main(["validate", *sys.argv[3:]]))
 """
+
+#: the validation cases that read rasters (rasterio, the gis extra) when their data are there
+RASTER_CASES = ("monai", "seaside")
 
 #: figures whose values both lie below this are round-off figures
 ROUND_OFF = 1e-12
@@ -99,6 +103,22 @@ def _print(rows: pd.DataFrame, title: str) -> None:
               f"{r['threshold_base']:g} {status}")
 
 
+def _require_rasterio(data: str | None, only: list[str]) -> None:
+    """Exit with one line (code 2) if the suite would run a case that reads a raster
+    (:data:`RASTER_CASES`, their data folder present) and rasterio is missing."""
+    from flotsim.validation import nthmp
+    from flotsim.validation.core import default_data_dir
+
+    folder = Path(data) if data else default_data_dir()
+    folders = {"monai": nthmp.MONAI, "seaside": nthmp.SEASIDE}
+    cases = [c for c in RASTER_CASES if (not only or c in only)
+             and folder is not None and (folder / folders[c]).is_dir()]
+    if cases:
+        what = f"the {' and '.join(cases)} case{'s' if len(cases) > 1 else ''}"
+        require_extra(__file__, "gis", "rasterio",
+                      why=f"for {what} (or leave them out with --only)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scheme", default="ctu", choices=("ctu", "split", "unsplit"))
@@ -110,6 +130,7 @@ def main() -> None:
     ap.add_argument("--riemann", default=None, choices=("hll", "roe"),
                     help="the solver taken for hllc in the second run")
     a = ap.parse_args()
+    _require_rasterio(a.data, a.only)
     out = Path(a.out)
     name = a.scheme + (f"+{a.riemann}" if a.riemann else "")
     base = run_suite("unsplit", out / "unsplit", a.data, a.only)

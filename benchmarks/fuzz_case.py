@@ -20,6 +20,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from _extras import require_extra  # noqa: E402  (this script's folder is on sys.path)
+
+require_extra(__file__, "test", "hypothesis")
+
 from hypothesis import HealthCheck, given, seed, settings  # noqa: E402
 
 from tests.cli.case_mutations import mutated_cases, outcome  # noqa: E402

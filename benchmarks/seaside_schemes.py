@@ -37,6 +37,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _extras import require_extra  # this script's folder is on sys.path
 
 from flotsim.benchmark import machine_description
 from flotsim.validation import nthmp
@@ -70,6 +71,7 @@ def _run(folder: Path, cell: float, spec: str) -> tuple[nthmp.SeasideResult, flo
 
 
 def main() -> None:
+    require_extra(__file__, "gis", "rasterio")  # the Seaside bed raster
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default=os.environ.get("FLOTSIM_DATA"),
                     help="data folder holding seaside_oregon_osu (default $FLOTSIM_DATA)")
