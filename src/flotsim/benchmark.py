@@ -3,16 +3,19 @@
 A square 100 m x 100 m basin with walls, water 1 m deep west of x = 50 m and a dry bed east
 of it, second order (MUSCL-Hancock, minmod, HLLC), Courant number 0.5.  After a warm-up
 (compilation and 20 steps) the time of ``steps`` steps is measured ``repeats`` times; the
-median gives cell updates per second.
+median gives cell updates per second.  The memory is reported per cell: the bytes of the
+arrays the model holds (:func:`array_bytes`) and the peak resident memory of the process.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import platform
 import resource
 import statistics
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numba import get_num_threads
@@ -52,9 +55,76 @@ def machine_description() -> str:
     return ", ".join(parts)
 
 
+def _root(a: np.ndarray) -> np.ndarray:
+    """The array that owns the memory of ``a`` (``a`` itself unless it is a view)."""
+    while isinstance(a.base, np.ndarray):
+        a = a.base
+    return a
+
+
+def array_bytes(obj: Any) -> dict[str, int]:
+    """The NumPy arrays that ``obj`` holds, and their sizes (bytes).
+
+    Walks the attributes of ``obj`` (e.g. a :class:`~flotsim.swe.model.ShallowWaterModel`)
+    and, inside them, tuples (named ones included), lists, dicts and dataclasses.  Each
+    block of memory is counted once, as its owning array's ``nbytes``, under the first
+    attribute path that reaches it (views such as ``model.source_x`` count as the array they
+    view; one stand-in array shared by several kernel arguments counts once).
+
+    Parameters
+    ----------
+    obj : object
+        The object to measure.
+
+    Returns
+    -------
+    dict
+        Attribute path (e.g. ``"_eta"``, ``"_ws.wall_x"``) -> bytes, largest first.
+    """
+    found: dict[int, tuple[str, int]] = {}
+    seen: set[int] = set()
+
+    def walk(value: Any, path: str) -> None:
+        if isinstance(value, np.ndarray):
+            root = _root(value)
+            if id(root) not in found:
+                found[id(root)] = (path, int(root.nbytes))
+            return
+        if id(value) in seen or isinstance(value, str | bytes | int | float | complex):
+            return
+        seen.add(id(value))
+        if isinstance(value, tuple) and hasattr(value, "_fields"):  # a NamedTuple
+            for name in value._fields:
+                walk(getattr(value, name), f"{path}.{name}")
+        elif isinstance(value, tuple | list):
+            for k, v in enumerate(value):
+                walk(v, f"{path}[{k}]")
+        elif isinstance(value, dict):
+            for k, v in value.items():
+                walk(v, f"{path}[{k!r}]")
+        elif dataclasses.is_dataclass(value) and not isinstance(value, type):
+            for f in dataclasses.fields(value):
+                walk(getattr(value, f.name), f"{path}.{f.name}")
+
+    seen.add(id(obj))
+    for name, value in vars(obj).items():
+        walk(value, name)
+    return dict(sorted(found.values(), key=lambda item: -item[1]))
+
+
+def _peak_rss_mib() -> float:
+    """Peak resident memory of this process so far (MiB; Linux reports KiB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
 @dataclass
 class BenchmarkResult:
-    """Figures of one benchmark run."""
+    """Figures of one benchmark run.
+
+    ``peak_memory_mib`` is the peak resident memory of the process (MiB), ``rss_before_mib``
+    the same before the model was made (the interpreter, NumPy, Numba; MiB) and
+    ``model_bytes`` the bytes of the arrays the model holds (:func:`array_bytes`).
+    """
 
     cells: int
     steps: int
@@ -62,11 +132,28 @@ class BenchmarkResult:
     seconds_per_step: list[float]
     peak_memory_mib: float
     threads: int
+    model_bytes: int = 0
+    rss_before_mib: float = 0.0
 
     @property
     def median_updates_per_second(self) -> float:
         """Median cell updates per second."""
         return self.cells / statistics.median(self.seconds_per_step)
+
+    @property
+    def model_bytes_per_cell(self) -> float:
+        """Bytes of the model's arrays per cell (B)."""
+        return self.model_bytes / self.cells
+
+    @property
+    def peak_bytes_per_cell(self) -> float:
+        """Peak resident memory of the process per cell (B)."""
+        return self.peak_memory_mib * 2.0**20 / self.cells
+
+    @property
+    def peak_above_start_bytes_per_cell(self) -> float:
+        """Peak resident memory above that before the model was made, per cell (B)."""
+        return (self.peak_memory_mib - self.rss_before_mib) * 2.0**20 / self.cells
 
 
 def dam_break_model(n: int, downstream: float = 0.0) -> ShallowWaterModel:
@@ -78,8 +165,9 @@ def dam_break_model(n: int, downstream: float = 0.0) -> ShallowWaterModel:
     grid = Grid(0.0, 100.0, 0.0, 100.0, 100.0 / n)
     model = ShallowWaterModel(grid, np.zeros((grid.ny, grid.nx)),
                               SWEParameters(limiter="minmod", riemann="hllc"))
-    xx, _ = grid.centres()
-    model.set_state(np.where(xx < 50.0, 1.0, downstream))
+    # the levels of the cells' centres, from the row of x (no whole-grid coordinate arrays)
+    model.set_state(np.broadcast_to(np.where(grid.x < 50.0, 1.0, downstream),
+                                    (grid.ny, grid.nx)))
     return model
 
 
@@ -87,6 +175,7 @@ def run_benchmark(n: int = 1000, steps: int = 20, repeats: int = 3,
                   downstream: float = 0.0) -> BenchmarkResult:
     """Time ``repeats`` batches of ``steps`` steps on ``n x n`` cells (see
     :func:`dam_break_model` for ``downstream``)."""
+    before = _peak_rss_mib()
     model = dam_break_model(n, downstream)
     for _ in range(20):
         model.time_step(model.max_time_step(0.5))
@@ -96,8 +185,8 @@ def run_benchmark(n: int = 1000, steps: int = 20, repeats: int = 3,
         for _ in range(steps):
             model.time_step(model.max_time_step(0.5))
         per_step.append((time.perf_counter() - t0) / steps)
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    return BenchmarkResult(model.grid.cells, steps, repeats, per_step, peak, get_num_threads())
+    return BenchmarkResult(model.grid.cells, steps, repeats, per_step, _peak_rss_mib(),
+                           get_num_threads(), sum(array_bytes(model).values()), before)
 
 
 def print_report(r: BenchmarkResult) -> None:
@@ -110,4 +199,8 @@ def print_report(r: BenchmarkResult) -> None:
           + " ms (mean of "
           f"{r.steps} steps per repeat; the throughput below is their median)")
     print(f"  throughput      {r.median_updates_per_second / 1e6:.1f} M cell updates/s (median)")
-    print(f"  peak memory     {r.peak_memory_mib:.0f} MiB (resident)")
+    print(f"  peak memory     {r.peak_memory_mib:.0f} MiB (resident; {r.rss_before_mib:.0f} MiB "
+          "before the model was made)")
+    print(f"  bytes per cell  {r.model_bytes_per_cell:.1f} B in the model's arrays; peak "
+          f"resident {r.peak_bytes_per_cell:.0f} B, {r.peak_above_start_bytes_per_cell:.0f} B "
+          "above that before the model")

@@ -9,6 +9,15 @@ the one every flotsim model offers:
 - ``source_x``, ``source_y``: the per-cell external momentum source ``S_p`` (m^2/s^2, force per
   unit plan area divided by the water density) that a coupled model writes before a step;
 - diagnostics: ``volume``, ``boundary_outflow``, ``clipped_volume``, ``structure_forces()``.
+
+Memory: a model holds the level, the discharges and the bed (8 bytes a cell each), the
+cell kinds and structure labels (5), the wall forces (16) and one array of zeros (8) that
+stands in for the kernels' arguments of the features a case does not use: the momentum
+source until something asks for it (``source_x``, ``source_y``, ``padded``: 16 bytes a cell
+from then on) and Manning's n per cell where n is uniform (a per-cell n adds its padded
+copy, 8 bytes a cell).  Tracking maxima (:meth:`ShallowWaterModel.track_maxima`) adds the
+tracker's six arrays.  The stand-in is a full-size C-contiguous float64 array, like the
+arrays it replaces, so the kernels are compiled and vectorised exactly as before.
 """
 
 from __future__ import annotations
@@ -168,8 +177,15 @@ class ShallowWaterModel(Model):
         self._eta = self._z.copy()
         self._qx = np.zeros(shape)
         self._qy = np.zeros(shape)
-        self._source_x = np.zeros(shape)
-        self._source_y = np.zeros(shape)
+        #: zeros that the kernels read in place of the arrays of unused features: the
+        #: momentum source until it is asked for (see :meth:`_own_sources`) and Manning's n
+        #: per cell when n is uniform.  Never written; full-size and C-contiguous like the
+        #: arrays it stands for (a smaller stand-in changes how LLVM vectorises the loops,
+        #: through their run-time overlap checks, and with it the last bits of results)
+        self._zeros = np.zeros(shape)
+        #: the momentum source S_p (m^2/s^2), None (zero, read from ``_zeros``) until asked for
+        self._source_x: np.ndarray | None = None
+        self._source_y: np.ndarray | None = None
         self._faces = structure_faces(self.labels)
         self._manning, self._n_uniform = self._manning_cells(self.parameters.manning)
         nb = kernels.default_blocks(grid.cells)
@@ -204,8 +220,9 @@ class ShallowWaterModel(Model):
         p = self.parameters
         g = self.grid
         ws = self._ws
-        self._state = self.padded
-        self._friction = Friction(manning=self._manning, n_uniform=float(self._n_uniform))
+        self._state = self._padded_state()
+        manning = self._zeros if self._manning is None else self._manning
+        self._friction = Friction(manning=manning, n_uniform=float(self._n_uniform))
         self._numerics = Numerics(
             dt=0.0, dx=float(g.dx), dy=float(g.dy), g=float(p.gravity),
             h_dry=float(p.dry_depth), limiter=int(self._limiter), riemann=int(self._riemann),
@@ -257,14 +274,15 @@ class ShallowWaterModel(Model):
             out.append((seg.side, slice(int(inside[0]), int(inside[-1]) + 1), seg.boundary))
         return out
 
-    def _manning_cells(self, manning: float | np.ndarray) -> tuple[np.ndarray, float]:
+    def _manning_cells(self, manning: float | np.ndarray) -> tuple[np.ndarray | None, float]:
         """The kernel's Manning arguments (:class:`flotsim.swe.kernels.Friction`).
 
         Returns ``(n per cell, n_uniform)``: n (s/m^(1/3)) on the padded grid, shape
-        (ny+2, nx+2), ghosts copying the edge cells; and the value of a uniform n (a scalar,
-        or an array with one value), else -1.  The array is full-size also for a uniform n:
-        the constant-n loops do not read it, but a smaller stand-in array changes how LLVM
-        vectorises them (its run-time overlap checks), and with it the last bits of results.
+        (ny+2, nx+2), ghosts copying the edge cells, or None where n is uniform (the
+        constant-n loops do not read it; the kernels get the full-size stand-in ``_zeros``:
+        a smaller one changes how LLVM vectorises them, its run-time overlap checks, and
+        with it the last bits of results); and the value of a uniform n (a scalar, or an
+        array with one value), else -1.
         """
         ny, nx = self.grid.ny, self.grid.nx
         n = np.asarray(manning, dtype=float)
@@ -272,8 +290,9 @@ class ShallowWaterModel(Model):
             raise ValueError(f"manning has shape {n.shape}, expected {(ny, nx)} or a scalar")
         if not np.all(np.isfinite(n) & (n >= 0.0)):
             raise ValueError("manning must be finite and >= 0 in every cell")
-        cells = np.pad(np.broadcast_to(n, (ny, nx)), 1, mode="edge").astype(np.float64)
-        return cells, (float(n.flat[0]) if np.all(n == n.flat[0]) else -1.0)
+        if np.all(n == n.flat[0]):
+            return None, float(n.flat[0])
+        return np.pad(n, 1, mode="edge").astype(np.float64), -1.0
 
     def _build_kinds(self) -> np.ndarray:
         kind = np.full(self._z.shape, kernels.SOLID, dtype=np.int8)
@@ -291,13 +310,19 @@ class ShallowWaterModel(Model):
         """
         inner = (slice(1, -1), slice(1, -1))
         z = self._z[inner]
-        eta = np.maximum(np.broadcast_to(np.asarray(level, float), z.shape) - self.datum, z)
-        fluid = self.labels == 0
-        eta = np.where(fluid, eta, z)
+        eta = self._eta[inner]
+        # computed in place, so that the only whole-grid temporary is the depth (8 bytes a
+        # cell; the same values as max(level - datum, z) and where(h > h_dry, h u, 0))
+        np.subtract(np.broadcast_to(np.asarray(level, float), z.shape), self.datum, out=eta)
+        np.maximum(eta, z, out=eta)
+        solid = self.labels != 0
+        if solid.any():
+            np.copyto(eta, z, where=solid)
         h = eta - z
-        self._eta[inner] = eta
-        self._qx[inner] = np.where(h > self.parameters.dry_depth, h * u, 0.0)
-        self._qy[inner] = np.where(h > self.parameters.dry_depth, h * v, 0.0)
+        dry = ~(h > self.parameters.dry_depth)
+        for q, velocity in ((self._qx[inner], u), (self._qy[inner], v)):
+            np.multiply(h, velocity, out=q)
+            np.copyto(q, 0.0, where=dry)
         if self.grid.one_dimensional:
             self._qy[inner] = 0.0
         self._speed_ratio = None
@@ -359,22 +384,44 @@ class ShallowWaterModel(Model):
 
     @property
     def source_x(self) -> np.ndarray:
-        """Writable x momentum source S_px (m^2/s^2), shape (ny, nx)."""
-        return self._source_x[1:-1, 1:-1]
+        """Writable x momentum source S_px (m^2/s^2), shape (ny, nx).
+
+        The source arrays are allocated by the first access to it, ``source_y`` or
+        :attr:`padded` (until then the source is zero and takes no memory of its own)."""
+        return self._own_sources()[0][1:-1, 1:-1]
 
     @property
     def source_y(self) -> np.ndarray:
-        """Writable y momentum source S_py (m^2/s^2), shape (ny, nx)."""
-        return self._source_y[1:-1, 1:-1]
+        """Writable y momentum source S_py (m^2/s^2), shape (ny, nx); see :attr:`source_x`."""
+        return self._own_sources()[1][1:-1, 1:-1]
+
+    def _own_sources(self) -> tuple[np.ndarray, np.ndarray]:
+        """The padded source arrays ``(S_px, S_py)``, allocated (zero) on the first call and
+        handed to the kernels from then on."""
+        if self._source_x is None or self._source_y is None:
+            shape = self._eta.shape
+            self._source_x = np.zeros(shape) if self._source_x is None else self._source_x
+            self._source_y = np.zeros(shape) if self._source_y is None else self._source_y
+            self._state = self._padded_state()
+        return self._source_x, self._source_y
 
     @property
     def padded(self) -> PaddedState:
         """Zero-copy handles on the padded state (:class:`flotsim.swe.state.PaddedState`), for
-        kernels outside the model (the coupling)."""
+        kernels outside the model (the coupling); its source arrays are the model's own,
+        writable (allocated by the first access, see :attr:`source_x`)."""
+        self._own_sources()
+        return self._padded_state()
+
+    def _padded_state(self) -> PaddedState:
+        """The kernels' state bundle: :attr:`padded`, with the stand-in zeros for a source
+        not yet asked for."""
         g = self.grid
+        sx = self._zeros if self._source_x is None else self._source_x
+        sy = self._zeros if self._source_y is None else self._source_y
         return PaddedState(
             eta=self._eta, z=self._z, qx=self._qx, qy=self._qy, kind=self._kind,
-            source_x=self._source_x, source_y=self._source_y, x0=float(g.x0), y0=float(g.y0),
+            source_x=sx, source_y=sy, x0=float(g.x0), y0=float(g.y0),
             dx=float(g.dx), dy=float(g.dy), nx=int(g.nx), ny=int(g.ny),
             one_dimensional=bool(g.one_dimensional), datum=float(self.datum),
             dry_depth=float(self.parameters.dry_depth))
@@ -682,7 +729,7 @@ class ShallowWaterModel(Model):
     #: attributes rebuilt from the case file, not part of a checkpoint
     CHECKPOINT_STATIC = ("grid", "parameters", "boundaries", "structures", "_faces",
                          "_kernels", "segments", "_conditions", "_state", "_friction",
-                         "_numerics", "_work", "_maxima", "_undo")
+                         "_numerics", "_work", "_maxima", "_undo", "_zeros")
 
     def checkpoint_state(self) -> dict:
         """Every other attribute (padded state and sources with ghosts, clock, mass ledger,
@@ -692,10 +739,17 @@ class ShallowWaterModel(Model):
         return attribute_state(self, self.CHECKPOINT_STATIC)
 
     def restore_state(self, state: dict) -> None:
-        """Restore a :meth:`checkpoint_state` (arrays in place)."""
+        """Restore a :meth:`checkpoint_state` (arrays in place).  A source this model has
+        allocated stays allocated (other objects may hold it, e.g. a coupled model's handle),
+        set to zero where the checkpoint has none."""
         from flotsim.io.checkpoint import restore_attributes
 
+        own = (self._source_x, self._source_y)
         restore_attributes(self, state, self.CHECKPOINT_STATIC)
+        for name, array in zip(("_source_x", "_source_y"), own, strict=True):
+            if array is not None and getattr(self, name) is None:
+                array.fill(0.0)
+                setattr(self, name, array)
         self._bind_kernels()  # arrays of another shape (e.g. block count) are new objects
 
     # ------------------------------------------------------------------ forces
