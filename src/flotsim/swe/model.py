@@ -296,7 +296,8 @@ class ShallowWaterModel(Model):
 
     def _build_kinds(self) -> np.ndarray:
         kind = np.full(self._z.shape, kernels.SOLID, dtype=np.int8)
-        kind[1:-1, 1:-1] = np.where(self.labels > 0, kernels.SOLID, kernels.FLUID)
+        kind[1:-1, 1:-1] = np.where(self.labels > 0, np.int8(kernels.SOLID),
+                                    np.int8(kernels.FLUID))  # int8: no int64 temporary
         for side, cells, bc in self._conditions:
             ghost, _, _, _ = side_cells(side, cells)
             kind[ghost] = bc.kind

@@ -72,20 +72,24 @@ class StructureFaces:
 
 
 def structure_faces(labels: np.ndarray) -> StructureFaces:
-    """Find, for each structure label, the x and y faces between it and fluid cells."""
+    """Find, for each structure label, the x and y faces between it and fluid cells.
+
+    Without structures (all labels 0) nothing grid-sized is allocated; with them, one
+    structure's face masks at a time (bytes a cell), no index grids."""
     ny, nx = labels.shape
+    n = int(labels.max()) if labels.size else 0
+    x_faces: list[np.ndarray] = []
+    y_faces: list[np.ndarray] = []
+    if n < 1:
+        return StructureFaces(x_faces, y_faces)
     padded = np.zeros((ny + 2, nx + 2), dtype=np.int32)
     padded[1:-1, 1:-1] = labels
-    n = int(labels.max()) if labels.size else 0
-    x_faces, y_faces = [], []
     # x face west of padded cell (j, i), between (j, i-1) and (j, i), for i in 1..nx+1
     left = padded[1:-1, 0:-1]
     right = padded[1:-1, 1:]
     # y face south of padded cell (j, i), between (j-1, i) and (j, i), for j in 1..ny+1
     below = padded[0:-1, 1:-1]
     above = padded[1:, 1:-1]
-    jx, ix = np.mgrid[1 : ny + 1, 1 : nx + 2]
-    jy, iy = np.mgrid[1 : ny + 2, 1 : nx + 1]
     for k in range(1, n + 1):
         mx = ((left == k) & (right == 0) & _interior_x(nx)) | (
             (right == k) & (left == 0) & _interior_x(nx)
@@ -93,8 +97,12 @@ def structure_faces(labels: np.ndarray) -> StructureFaces:
         my = ((below == k) & (above == 0) & _interior_y(ny)) | (
             (above == k) & (below == 0) & _interior_y(ny)
         )
-        x_faces.append(np.ravel_multi_index((jx[mx], ix[mx]), (ny + 2, nx + 2)))
-        y_faces.append(np.ravel_multi_index((jy[my], iy[my]), (ny + 2, nx + 2)))
+        # the faces in row-major order: mx covers rows 1..ny, columns 1..nx+1 of the padded
+        # grid, my rows 1..ny+1, columns 1..nx
+        jx, ix = np.nonzero(mx)
+        jy, iy = np.nonzero(my)
+        x_faces.append(np.ravel_multi_index((jx + 1, ix + 1), (ny + 2, nx + 2)))
+        y_faces.append(np.ravel_multi_index((jy + 1, iy + 1), (ny + 2, nx + 2)))
     return StructureFaces(x_faces, y_faces)
 
 
