@@ -25,39 +25,8 @@ import xarray as xr
 
 from flotsim.io.checkpoint import CHECKPOINT_NAME, PAUSE_ENV, read_checkpoint
 
-#: a 2D dam break on a river at +250 m: four bodies hitting each other, a column and walls
-COUPLED = """name = "resume-coupled"
-[time]
-end = 2.0
-output_interval = 0.25
-gauge_interval = 0.02
-[grid]
-x = [0.0, 4.0]
-y = [0.0, 1.0]
-cell_size = 0.05
-[physics]
-manning = 0.01
-[bed]
-elevation = 250.0
-[[initial]]
-x = [0.0, 1.5]
-level = 250.3
-[[initial]]
-x = [1.5, 4.0]
-level = 250.05
-[boundaries]
-east = "wall"
-[[gauges]]
-name = "G1"
-x = 2.5
-y = 0.5
-[[structures]]
-name = "column"
-polygon = [[3.0, 0.4], [3.2, 0.4], [3.2, 0.6], [3.0, 0.6]]
-[output]
-plots = false
-checkpoint_interval = 0.1
-[[debris]]
+#: four bodies of a disc, a box and a log (also the coupled case of test_coupling_series)
+FOUR_BODIES = """[[debris]]
 name = "A"
 shape = "disc"
 radius = 0.06
@@ -92,6 +61,40 @@ density = 500.0
 x = 2.2
 y = 0.5
 """
+
+#: a 2D dam break on a river at +250 m: four bodies hitting each other, a column and walls
+COUPLED = """name = "resume-coupled"
+[time]
+end = 2.0
+output_interval = 0.25
+gauge_interval = 0.02
+[grid]
+x = [0.0, 4.0]
+y = [0.0, 1.0]
+cell_size = 0.05
+[physics]
+manning = 0.01
+[bed]
+elevation = 250.0
+[[initial]]
+x = [0.0, 1.5]
+level = 250.3
+[[initial]]
+x = [1.5, 4.0]
+level = 250.05
+[boundaries]
+east = "wall"
+[[gauges]]
+name = "G1"
+x = 2.5
+y = 0.5
+[[structures]]
+name = "column"
+polygon = [[3.0, 0.4], [3.2, 0.4], [3.2, 0.6], [3.0, 0.6]]
+[output]
+plots = false
+checkpoint_interval = 0.1
+""" + FOUR_BODIES
 
 #: flow only: a harbour at -30 m, 40 000 cells (the parallel row-block step), open east side
 FLOW = """name = "resume-flow"

@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import xarray as xr
+from cli.test_resume import FOUR_BODIES  # tests/ is on sys.path (pytest's rootdir)
 
 import flotsim
 from flotsim.case.load import loads
@@ -44,41 +45,7 @@ name = "column"
 polygon = [[3.0, 0.4], [3.2, 0.4], [3.2, 0.6], [3.0, 0.6]]
 [output]
 plots = false
-[[debris]]
-name = "A"
-shape = "disc"
-radius = 0.06
-thickness = 0.03
-density = 500.0
-x = 2.0
-y = 0.5
-[[debris]]
-name = "B"
-shape = "box"
-length = 0.2
-width = 0.1
-height = 0.05
-density = 600.0
-x = 2.0
-y = 0.2
-[[debris]]
-name = "C"
-shape = "cylinder"
-length = 0.2
-radius = 0.03
-density = 600.0
-x = 2.3
-y = 0.8
-heading = 45.0
-[[debris]]
-name = "D"
-shape = "disc"
-radius = 0.05
-thickness = 0.03
-density = 500.0
-x = 2.2
-y = 0.5
-"""
+""" + FOUR_BODIES
 
 SERIES = {"debris.csv": ("body", ["x", "y", "heading", "u", "v", "omega", "draft"]),
           "structure_forces.csv": ("structure", ["fx", "fy", "fx_fluid", "fx_debris"]),
