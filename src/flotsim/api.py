@@ -36,6 +36,7 @@ from flotsim.io.tables import write_summary
 from flotsim.model import Model
 from flotsim.outputs import scheduled_outputs, step_observers
 from flotsim.simulation import Simulation
+from flotsim.threads import ThreadGovernor
 
 __all__ = ["RunResult", "build_model", "run"]
 
@@ -196,7 +197,7 @@ def _run_locked(case: Case, model: Model, out: Path, saved: dict | None, progres
     sim = Simulation(model, spec.time.end, spec.time.cfl, outputs,
                      cells=flow.grid.cells, min_time_step=spec.time.min_time_step,
                      progress=progress, checkpointer=ckpt,
-                     observers=step_observers(case, model, out))
+                     observers=step_observers(case, model, out), governor=ThreadGovernor())
     if saved is None:
         initial_volume = flow.volume
     else:
@@ -256,6 +257,8 @@ def _summary(case: Case, sim: Simulation, flow: Any, initial_volume: float,
         "simulated_time": st.simulated_time,
         "wall_seconds": st.wall_seconds,
         "compile_ahead_seconds": compile_seconds,
+        # the Numba threads the run used: they follow the cores other processes leave free
+        "numba_threads": sim.governor.summary() if sim.governor is not None else None,
         "cells": st.cells,
         "cell_updates_per_second": st.cell_updates_per_second,
         **flow.mass_balance(initial_volume),

@@ -164,17 +164,22 @@ class Simulation:
     observers : list of Observer, optional
         Called after every step (``after_step(model)``, once the clock is set), before the
         scheduled outputs; closed at the end like the outputs.
+    governor : flotsim.threads.ThreadGovernor, optional
+        Sets the Numba threads after a step to the cores the other processes leave free;
+        not part of a checkpoint (the machine's load is not the run's state).
     """
 
     #: not part of a checkpoint (see :meth:`checkpoint_state`): configuration, and the
     #: samples of the series outputs, a cache of the current state (taken anew on resume)
     CHECKPOINT_STATIC = ("checkpointer", "progress", "_start", "_series", "_samples",
-                         "_sampled_at")
+                         "_sampled_at", "governor")
 
     def __init__(self, model: Model, end: float, cfl: float | None, outputs: list, cells: int,
                  min_time_step: float = 1e-9, progress: bool = True,
-                 checkpointer: Any = None, observers: list | None = None):
+                 checkpointer: Any = None, observers: list | None = None,
+                 governor: Any = None):
         self.model = model
+        self.governor = governor
         self.end = float(end)
         self.cfl = float(model.default_cfl if cfl is None else cfl)
         self.outputs = list(outputs)
@@ -289,6 +294,8 @@ class Simulation:
                 self.stats.count_step(dt_stable, dt)
                 for obs in self.observers:
                     obs.after_step(model)
+                if self.governor is not None:
+                    self.governor.after_step(model)
                 self._write_due(model.time, t_before, before)
                 if self.checkpointer is not None:
                     self._checkpoint()
@@ -309,6 +316,8 @@ class Simulation:
                 bar.close()
             for out in [*self.outputs, *self.observers]:
                 out.close()
+            if self.governor is not None:
+                self.governor.close()
         return self.stats
 
     def _checkpoint(self) -> None:

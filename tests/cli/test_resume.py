@@ -134,7 +134,7 @@ plots = false
 CSVS = ("gauges.csv", "debris.csv", "impacts.csv", "structure_forces.csv")
 #: summary figures that measure the machine, not the run
 WALL_CLOCK = {"wall_seconds", "cell_updates_per_second", "debris_phase_seconds",
-              "interruption"}
+              "interruption", "numba_threads"}
 
 
 def _wait_for(cond, timeout: float = 120.0) -> None:
