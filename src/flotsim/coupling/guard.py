@@ -1,62 +1,32 @@
-"""Can any contact start during a flow step?  (Chooses the DEM sub-stepping.)
+"""Can a contact start during a flow step?  (The travel bound behind the DEM's sub-stepping.)
 
 The DEM resolves a contact with sub-steps a fraction of the contact oscillation period; away
 from any contact the bodies only feel the fluid force and the bed friction, both held constant
-over the flow step, and one sub-step integrates them as well as a hundred.  The coupled model
-therefore asks :func:`contacts_possible` before each step: with every body's bounding circle
-(radius ``reach`` = capsule half-length + radius) grown by a bound on how far it can move in the
-step, does any body come near another body, a solid side of the domain or a structure's
-bounding box?  Pairs whose circles meet are then compared capsule to capsule (segment
-distance against the sum of radii and travel bounds).  If no contact is possible, the DEM runs
-the step as one sub-step.  Whether a pair is "possible" is decided conservatively: the travel
-bound (see :func:`travel_bound`) doubles the largest displacement the constant forces allow,
-so a contact can only start in a step that is sub-stepped.
+over the flow step, and one sub-step integrates them as well as a hundred.  With every body's
+bounding circle (radius ``reach`` = capsule half-length + radius) grown by a bound on how far
+it can move in the step, a body may touch another body, a solid side of the domain or a
+structure's bounding box only where the grown circles meet and then the capsules themselves
+(segment distance against the sum of radii and travel bounds).  The bound is conservative:
+:func:`travel_bound` doubles the largest displacement the constant forces allow.
+
+The coupled model steps the DEM with ``advance(..., clusters=True)``: the DEM finds the
+*contact clusters* of the step with this bound (the connected components of the bodies that
+may touch, :func:`flotsim.dem.kernels.contact_clusters`), sub-steps each group of clusters with
+its own stiffest contact and every other body once.  :func:`contacts_possible` is the yes/no
+form of the test (is there any cluster?).  :class:`Capsules` and :func:`travel_bound` live in
+the DEM's kernels and are re-exported here.
 """
 
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from flotsim.dem.kernels import closest_points
+from flotsim.dem.kernels import Capsules, closest_points, travel_bound
 
 __all__ = ["Capsules", "contacts_possible", "segment_gap", "travel_bound"]
-
-
-class Capsules(NamedTuple):
-    """Plan-view capsules of the bodies, each (n,): centres ``x, y`` (m), bounding radius
-    ``reach`` (m), ``heading`` (rad), capsule ``half_length`` and ``radius`` (m), the capsule
-    axis' ``axis_offset`` from the heading (rad) and ``active``."""
-
-    x: np.ndarray
-    y: np.ndarray
-    reach: np.ndarray
-    heading: np.ndarray
-    half_length: np.ndarray
-    radius: np.ndarray
-    axis_offset: np.ndarray
-    active: np.ndarray
-
-
-@njit(cache=True)
-def travel_bound(u, v, omega, force, mass, reach, active, dt, safety):
-    """Upper bound (m) on how far any point of each body moves in ``dt`` seconds, shape (n,).
-
-    ``safety * (dt |w| + dt^2 |F| / m + dt |omega| reach)`` with the current velocity ``w``,
-    the fluid force ``F`` (held over the step) and the yaw rate.
-    """
-    n = u.shape[0]
-    out = np.zeros(n)
-    for i in range(n):
-        if not active[i]:
-            continue
-        speed = math.sqrt(u[i] * u[i] + v[i] * v[i])
-        acc = math.sqrt(force[i, 0] ** 2 + force[i, 1] ** 2) / mass[i]
-        out[i] = safety * (dt * speed + dt * dt * acc + dt * abs(omega[i]) * reach[i])
-    return out
 
 
 @njit(cache=True)

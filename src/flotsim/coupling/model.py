@@ -9,9 +9,10 @@
    source ``S_p`` on the wet cells under the body (:mod:`flotsim.coupling.spreading`,
    Eq. 7), replacing the previous step's;
 3. *flow step*: the shallow-water model advances by ``dt`` with that source;
-4. *DEM step*: the bodies advance by ``dt`` under the same (constant) forces, with contact
-   sub-steps when a contact is possible in the step (:mod:`flotsim.coupling.guard`) and one
-   sub-step otherwise; impacts and bodies leaving through open sides are recorded.
+4. *DEM step*: the bodies advance by ``dt`` under the same (constant) forces: the contact
+   clusters of the step (bodies that may touch, :mod:`flotsim.coupling.guard`) with contact
+   sub-steps, each group of clusters as many as its own stiffest contact needs, the other
+   bodies in one step; impacts and bodies leaving through open sides are recorded.
 
 Both models see the same forces over the same interval, so the momentum the flow loses in a
 step equals the fluid impulse the bodies receive, to round-off (``impulse_to_flow`` and
@@ -20,7 +21,6 @@ step equals the fluid impulse the bodies receive, to round-off (``impulse_to_flo
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -34,7 +34,6 @@ from flotsim.compiling import CompilePart
 from flotsim.coupling.bundles import Entries, body_arrays
 from flotsim.coupling.exchange import limit_exchange
 from flotsim.coupling.forces import FluidForces, body_height, fluid_forces
-from flotsim.coupling.guard import Capsules, contacts_possible, travel_bound
 from flotsim.coupling.spreading import (
     PARALLEL_BODIES,
     clear_sources,
@@ -97,8 +96,9 @@ class CouplingParams:
     body_courant : float
         Largest fraction of a cell a body may cross in one step (limits the time step).
     adaptive_substeps : bool
-        Run a step as one DEM sub-step when no contact is possible in it (see
-        :mod:`flotsim.coupling.guard`); False always uses the DEM's contact sub-steps.
+        Sub-step only the bodies of the step's contact clusters, each group of clusters with
+        its own sub-step, and the others once (``flotsim.dem.advance(..., clusters=True)``,
+        :mod:`flotsim.coupling.guard`); False sub-steps every body in every step.
     """
 
     beta: float = 1.0
@@ -130,15 +130,6 @@ def walls_of(flow: ShallowWaterModel) -> Walls:
     kind = {s: ("wall" if flow.boundaries[s].type == "wall" else "open")
             for s in ("west", "east", "south", "north")}
     return Walls(g.x0, g.x1, g.y0, g.y1, **kind)
-
-
-def _structure_boxes(structures: Structures) -> NDArray[np.float64]:
-    boxes = np.zeros((structures.n, 4))
-    for s in range(structures.n):
-        sel = structures.edge_structure == s
-        pts = np.concatenate([structures.edge_start[sel], structures.edge_end[sel]])
-        boxes[s] = (pts[:, 0].min(), pts[:, 0].max(), pts[:, 1].min(), pts[:, 1].max())
-    return boxes
 
 
 class CoupledModel(BodyModel):
@@ -177,7 +168,6 @@ class CoupledModel(BodyModel):
         self.params = params or CouplingParams()
         self.dem_params = dem_params or DemParams(gravity=p.gravity,
                                                   water_density=p.water_density)
-        self._free_params = dataclasses.replace(self.dem_params, steps_per_period=1e-12)
         self.walls = walls if walls is not None else walls_of(flow)
         if structures is None:
             structures = Structures.from_polygons([s.polygon for s in flow.structures],
@@ -188,8 +178,6 @@ class CoupledModel(BodyModel):
         g = flow.grid
         self._cell = float(g.dx if self.one_dimensional else min(g.dx, g.dy))
         self._h_wet = max(100.0 * p.dry_depth, 1e-4)
-        self._boxes = _structure_boxes(structures)
-        self._reach = np.ascontiguousarray(bodies.half_length + bodies.radius)
         self._counts = footprint_counts(bodies.shape, bodies.dims,
                                         np.ones(bodies.n, dtype=np.bool_), self._cell, 16)
         capacity = 4 * int(np.sum(self._counts[:, 0] * self._counts[:, 1])) + 1
@@ -301,20 +289,6 @@ class CoupledModel(BodyModel):
                               self.flow.parameters.water_density, fa)
         self._n_touched = int(self._start[-1])
 
-    def _dem_params_for(self, forces: FluidForces, dt: float) -> DemParams:
-        if not self.params.adaptive_substeps:
-            return self.dem_params
-        b = self.bodies
-        move = travel_bound(b.u, b.v, b.omega, forces.force, b.mass, self._reach, b.active,
-                            dt, 2.0)
-        margin = 0.05 * float(np.min(b.radius)) if b.n else 0.0
-        caps = Capsules(b.x, b.y, self._reach, b.heading, b.half_length, b.radius,
-                        b.axis_offset, b.active)
-        if contacts_possible(caps, move, self.walls.position, self.walls.closed, self._boxes,
-                             margin):
-            return self.dem_params
-        return self._free_params
-
     def compile_parts(self) -> list[CompilePart]:
         """Two groups of kernels to compile ahead, each in its own process
         (:mod:`flotsim.compiling`): the flow's step, and the debris' (forces, exchange,
@@ -375,9 +349,9 @@ class CoupledModel(BodyModel):
                 forces.force -= cut
         was_active = b.active.copy()
         p_before = self._body_momenta()
-        params = self._dem_params_for(forces, dt)
-        report = advance(b, params, forces.force, forces.torque, forces.bed_load, dt,
-                         self.walls, self.structures, one_dimensional=self.one_dimensional)
+        report = advance(b, self.dem_params, forces.force, forces.torque, forces.bed_load, dt,
+                         self.walls, self.structures, one_dimensional=self.one_dimensional,
+                         clusters=self.params.adaptive_substeps)
         b.time = self.flow.time
         t4 = clock()
         ph = self.phase_seconds
@@ -393,7 +367,7 @@ class CoupledModel(BodyModel):
         self.max_overlap_ratio = max(self.max_overlap_ratio, report.max_overlap_ratio)
         self.dem_substeps += report.substeps
         self.max_substeps = max(self.max_substeps, report.substeps)
-        if params is self.dem_params:
+        if report.contact_bodies:
             self.contact_steps += 1
         return stats
 

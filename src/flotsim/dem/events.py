@@ -96,6 +96,19 @@ class StepReport:
     wall_peak_normal : ndarray, shape (4,)
     max_overlap_ratio : float
         Largest contact overlap divided by the smaller capsule radius during the step.
+    body_substeps : int
+        Sub-steps summed over the bodies (``substeps`` times the active bodies when every
+        body is sub-stepped).
+    contact_bodies : int
+        Bodies stepped with contacts (in a contact cluster, or all when every body is
+        sub-stepped).
+    clusters : int
+        Contact clusters (1 when every body is sub-stepped together).
+    cluster_tries : int
+        Tries of the per-cluster sub-steps (``advance(..., clusters=True)``; a try is
+        repeated with wider travel bounds when a member outran its bound);
+        :data:`flotsim.dem.integrator.CLUSTER_ATTEMPTS` + 1 when they all failed and every
+        body was sub-stepped instead; 0 without clusters.
     """
 
     time: float
@@ -110,6 +123,10 @@ class StepReport:
     wall_force: NDArray[np.float64] = field(default_factory=lambda: np.zeros((4, 3)))
     wall_peak_normal: NDArray[np.float64] = field(default_factory=lambda: np.zeros(4))
     max_overlap_ratio: float = 0.0
+    body_substeps: int = 0
+    contact_bodies: int = 0
+    clusters: int = 0
+    cluster_tries: int = 0
 
 
 def open_impacts(state: BodyState, structures: Structures | None = None,

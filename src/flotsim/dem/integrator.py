@@ -38,10 +38,11 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flotsim.dem.contacts import body_stiffness, contact_stiffness, stable_substep
+from flotsim.dem.contacts import body_stiffness, contact_mass, contact_stiffness, stable_substep
 from flotsim.dem.events import ExitRecord, ImpactEvent, StepReport, open_impacts
 from flotsim.dem.kernels import (
     N_WALL_TARGETS,
+    Capsules,
     ContactLaw,
     EdgeGrid,
     Events,
@@ -51,8 +52,12 @@ from flotsim.dem.kernels import (
     StateArrays,
     Status,
     SubSteps,
+    cluster_groups,
+    contact_clusters,
+    run_clusters,
     run_substeps,
     run_substeps_serial,
+    travel_bound,
 )
 from flotsim.dem.obstacles import SIDE_NAMES, WALL_NAMES, Structures, Walls
 from flotsim.dem.params import DemParams
@@ -60,13 +65,20 @@ from flotsim.dem.state import TARGET_SLOTS, BodyState
 from flotsim.dem.workspace import workspace_for
 from flotsim.errors import BlowUpError
 
-__all__ = ["SERIAL_BELOW", "ExitRecord", "ImpactEvent", "StepReport", "advance", "open_impacts",
-           "substep_kernel"]
+__all__ = ["CLUSTER_ATTEMPTS", "SERIAL_BELOW", "TRAVEL_SAFETY", "ExitRecord", "ImpactEvent",
+           "StepReport", "advance", "open_impacts", "substep_kernel"]
 
 #: below this many active bodies the sub-steps run in the serial twin of the kernels: a
 #: parallel region costs more than the work it shares out, and much more when the cores are
 #: busy with other processes.
 SERIAL_BELOW = 2000
+
+#: factor of the travel bound of the contact clusters (as :mod:`flotsim.coupling.guard`'s)
+TRAVEL_SAFETY = 2.0
+
+#: tries of the per-cluster sub-steps in one step (each with the bounds of the members that
+#: moved further widened) before the step sub-steps every body
+CLUSTER_ATTEMPTS = 3
 
 
 def _vector(a: ArrayLike | None, n: int, cols: int | None, name: str) -> NDArray[np.float64]:
@@ -182,6 +194,7 @@ def advance(
     structures: Structures | None = None,
     *,
     one_dimensional: bool = False,
+    clusters: bool = False,
 ) -> StepReport:
     """Advance the bodies by ``dt`` under constant fluid forces, with contact sub-steps.
 
@@ -206,6 +219,10 @@ def advance(
     one_dimensional : bool
         Bodies move along x only: y, v, heading and omega are not changed (zero v and omega
         are expected in a 1D case); contacts still act along x.
+    clusters : bool
+        Sub-step only the contact clusters, each group of clusters with the sub-steps of its
+        own stiffest oscillator, and step every other body once (see the module docstring).
+        False: every body takes ceil(dt / :func:`stable_substep`) sub-steps.
 
     Returns
     -------
@@ -244,8 +261,14 @@ def advance(
                     state.event_peak, state.event_impulse, np.zeros((n_targets, 3)),
                     np.zeros(n_targets))  # fmt: skip
     history = History(state.hist_count, state.hist_partner, state.hist_disp)
-    ws = workspace_for(state)
     was_active = state.active.copy()
+    if clusters and n:
+        report = _step_by_clusters(state, params, loads, dt, k_n, walls, structures, obstacles,
+                                   edge_grid, law, history, events, one_dimensional,
+                                   was_active)  # fmt: skip
+        if report is not None:
+            return report
+    ws = workspace_for(state)
     kernel = substep_kernel(state)
     status, done, bad, current, ev_buf, ev_n, mov = kernel(
         SubSteps(int(n_sub), float(state.time), float(cell_size), bool(one_dimensional),
@@ -276,4 +299,81 @@ def advance(
         wall_force=mean[:N_WALL_TARGETS],
         wall_peak_normal=events.target_peak[:N_WALL_TARGETS],
         max_overlap_ratio=float(mov),
+        body_substeps=n_sub * int(np.count_nonzero(was_active)),
+        contact_bodies=int(np.count_nonzero(was_active)),
+        clusters=1 if np.any(was_active) else 0,
+        cluster_tries=CLUSTER_ATTEMPTS + 1 if clusters else 0,
+    )
+
+
+def _step_by_clusters(state, params, loads, dt, k_n, walls, structures, obstacles, edge_grid,
+                      law, history, events, one_dimensional, was_active) -> StepReport | None:
+    """The step of :func:`advance` sub-stepped per contact cluster, or None when the members
+    of the clusters outran their travel bounds in :data:`CLUSTER_ATTEMPTS` tries (the state
+    is then unchanged)."""
+    reach = state.half_length + state.radius
+    caps = Capsules(state.x, state.y, reach, state.heading, state.half_length, state.radius,
+                    state.axis_offset, state.active)  # fmt: skip
+    move = travel_bound(state.u, state.v, state.omega, loads.force, state.mass, reach,
+                        state.active, float(dt), TRAVEL_SAFETY)  # fmt: skip
+    margin = 0.05 * float(np.min(state.radius))
+    if walls is not None:
+        wall_pos, wall_closed = walls.position, walls.closed
+    else:
+        wall_pos, wall_closed = np.zeros(4), np.zeros(4, dtype=np.bool_)
+    own = bool(np.any(state.contact_stiffness > 0.0))
+    q = contact_mass(state)
+    if own:
+        q = q / body_stiffness(state, params, k_n)
+    label = np.empty(state.n, dtype=np.int64)
+    sub = SubSteps(0, float(state.time), 1.0, bool(one_dimensional), own)
+    arrays = _state_arrays(state)
+    tries = 0
+    while True:
+        tries += 1
+        n_clusters, n_members = contact_clusters(caps, move, wall_pos, wall_closed,
+                                                 structures.boxes, margin, state.hist_count,
+                                                 state.hist_partner, state.event_count,
+                                                 label)  # fmt: skip
+        members, group_start, group_n = cluster_groups(
+            label, q, own, float(k_n), 2.0 * math.pi / params.steps_per_period, float(dt)
+        )
+        status, bad, t_fail, n_over, travel, ev_buf, ev_n, mov, body_substeps = run_clusters(
+            sub, arrays, loads, obstacles, edge_grid, law, history, events, label, members,
+            group_start, group_n, move, margin, SERIAL_BELOW, float(dt),
+        )  # fmt: skip
+        status = Status(status)
+        if status != Status.OK:
+            state.time = float(t_fail)
+            raise _blow_up(state, params, status, bad)
+        if n_over == 0:
+            break
+        if tries == CLUSTER_ATTEMPTS:
+            return None
+        move = np.maximum(move, 2.0 * travel)
+    state.time = float(state.time) + dt
+    n_sub = int(group_n.max()) if group_n.size else 1
+    mean = events.target_sum / dt
+    impacts = []
+    if ev_n:
+        rows = ev_buf[:ev_n]
+        rows = rows[np.lexsort((rows[:, 0], rows[:, 3]))]  # by end, then body: as one loop
+        impacts = _impacts(state, structures, rows, ev_n, body_stiffness(state, params, k_n))
+    return StepReport(
+        time=state.time,
+        dt=dt,
+        substeps=n_sub,
+        substep=dt / n_sub,
+        stiffness=k_n,
+        exits=_exits(state, was_active),
+        impacts=impacts,
+        structure_force=mean[N_WALL_TARGETS:],
+        structure_peak_normal=events.target_peak[N_WALL_TARGETS:],
+        wall_force=mean[:N_WALL_TARGETS],
+        wall_peak_normal=events.target_peak[:N_WALL_TARGETS],
+        max_overlap_ratio=float(mov),
+        body_substeps=int(body_substeps),
+        contact_bodies=int(n_members),
+        clusters=int(n_clusters),
+        cluster_tries=tries,
     )

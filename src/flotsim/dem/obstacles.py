@@ -172,6 +172,23 @@ class Structures:
         """Number of edges."""
         return int(self.edge_start.shape[0])
 
+    @property
+    def boxes(self) -> NDArray[np.float64]:
+        """Bounding box of each structure (x_min, x_max, y_min, y_max), m, shape (n, 4)
+        (cached)."""
+        boxes = self._grid_cache.get("boxes")
+        if boxes is None:
+            boxes = np.zeros((self.n, 4))
+            pts = np.concatenate([self.edge_start, self.edge_end])
+            owner = np.concatenate([self.edge_structure, self.edge_structure])
+            for k, fn in enumerate((np.minimum, np.maximum)):
+                for axis in range(2):
+                    col = np.full(self.n, np.inf if k == 0 else -np.inf)
+                    fn.at(col, owner, pts[:, axis])
+                    boxes[:, 2 * axis + k] = col
+            self._grid_cache["boxes"] = boxes
+        return boxes
+
     def edge_grid(self, reach: float) -> EdgeGrid:
         """Uniform grid registering every edge in the cells within ``reach`` (m) of it (cached).
 
@@ -182,7 +199,8 @@ class Structures:
         key = float(reach)
         grid = self._grid_cache.get(key)
         if grid is None:
-            self._grid_cache.clear()
+            for old in [k for k in self._grid_cache if k != "boxes"]:
+                del self._grid_cache[old]
             grid = EdgeGrid(*_build_edge_grid(self.edge_start, self.edge_end, key, 4_000_000))
             self._grid_cache[key] = grid
         return grid

@@ -11,6 +11,8 @@
 ``bookkeeping``           impact events, target sums, first body in error
 ``order``                 renumbering of the bodies in cell order
 ``substeps``              the sub-step loop :func:`run_substeps`
+``clusters``              travel bounds, contact clusters of a flow step, their sub-steps
+``groups``                sub-steps per group of clusters, one step for the other bodies
 ========================  ==================================================================
 
 The physics is described in :mod:`flotsim.dem.contacts` (contact detection and force law)
@@ -30,6 +32,7 @@ from flotsim.dem.kernels.bundles import (
     WALL_PARTNER_BASE,
     Alternates,
     Bodies,
+    Capsules,
     CellList,
     ContactLaw,
     EdgeGrid,
@@ -44,10 +47,18 @@ from flotsim.dem.kernels.bundles import (
     Touches,
     Work,
 )
+from flotsim.dem.kernels.clusters import (
+    cluster_groups,
+    contact_clusters,
+    swept_gap,
+    travel_bound,
+)
 from flotsim.dem.kernels.fixed import fixed_contacts, fixed_contacts_serial
 from flotsim.dem.kernels.geometry import closest_points
+from flotsim.dem.kernels.groups import run_clusters
 from flotsim.dem.kernels.law import spring_dashpot
 from flotsim.dem.kernels.motion import (
+    free_step,
     integrate_and_walls,
     integrate_and_walls_serial,
     integrate_substep,
@@ -73,6 +84,7 @@ __all__ = [
     "WALL_PARTNER_BASE",
     "Alternates",
     "Bodies",
+    "Capsules",
     "CellList",
     "ContactLaw",
     "EdgeGrid",
@@ -91,9 +103,12 @@ __all__ = [
     "build_pair_list",
     "cell_order",
     "closest_points",
+    "cluster_groups",
+    "contact_clusters",
     "first_bad",
     "fixed_contacts",
     "fixed_contacts_serial",
+    "free_step",
     "gather_bodies",
     "integrate_and_walls",
     "integrate_and_walls_serial",
@@ -104,10 +119,13 @@ __all__ = [
     "pair_contacts",
     "pair_contacts_serial",
     "pair_list",
+    "run_clusters",
     "run_substeps",
     "run_substeps_serial",
     "scatter_bodies",
     "spring_dashpot",
     "store_pair_history",
     "store_pairs",
+    "swept_gap",
+    "travel_bound",
 ]

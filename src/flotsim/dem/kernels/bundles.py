@@ -23,9 +23,9 @@ from numba import njit
 
 __all__ = [
     "CHUNK", "EDGE_PARTNER_BASE", "N_BODY_ROWS", "Alternates", "N_WALL_TARGETS", "SERIAL",
-    "WALL_PARTNER_BASE", "Bodies", "CellList", "ContactLaw", "EdgeGrid", "Events", "History",
-    "Loads", "Obstacles", "PairList", "StateArrays", "Status", "SubSteps", "Touches", "Work",
-    "serial_tree",
+    "WALL_PARTNER_BASE", "Bodies", "Capsules", "CellList", "ContactLaw", "EdgeGrid", "Events",
+    "History", "Loads", "Obstacles", "PairList", "StateArrays", "Status", "SubSteps", "Touches",
+    "Work", "serial_tree",
 ]
 
 #: compile options of the serial kernels without fast-math (the fixed contacts, the motion)
@@ -163,6 +163,27 @@ class SubSteps(NamedTuple):
     cell_size: float
     one_dimensional: bool
     own_stiffness: bool
+
+
+class Capsules(NamedTuple):
+    """Plan-view capsules of the bodies, by body index (the contact clusters of a flow step).
+
+    x, y : (n,) float64 -- centres (m)
+    reach : (n,) float64 -- bounding radius, capsule half-length + radius (m)
+    heading : (n,) float64 -- rad
+    half_length, radius : (n,) float64 -- capsule (m)
+    axis_offset : (n,) float64 -- capsule axis from the heading (rad)
+    active : (n,) bool
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    reach: np.ndarray
+    heading: np.ndarray
+    half_length: np.ndarray
+    radius: np.ndarray
+    axis_offset: np.ndarray
+    active: np.ndarray
 
 
 class Obstacles(NamedTuple):

@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from flotsim._jit import serial_twin
+from flotsim._jit import INLINE, serial_twin
 from flotsim.dem.kernels.bundles import (
     CHUNK,
     OVERFLOW_HISTORY,
@@ -35,8 +35,84 @@ from flotsim.dem.kernels.bundles import (
 )
 from flotsim.dem.kernels.fixed import _fixed_range
 
-__all__ = ["integrate_and_walls", "integrate_and_walls_serial", "integrate_substep",
-           "integrate_substep_serial"]
+__all__ = ["euler_body", "exit_side_of", "free_step", "integrate_and_walls",
+           "integrate_and_walls_serial", "integrate_substep", "integrate_substep_serial"]
+
+
+@njit(**INLINE)
+def euler_body(x, y, heading, u, v, omega, m, inert, fx, fy, tq, load, mu_s, mu_k, dt,
+               one_dimensional):  # fmt: skip
+    """w' = w + dt (F - friction) / m, x' = x + dt w' (yaw alike) of one body.
+
+    The semi-implicit Euler step of :func:`integrate_substep` under the total force (F_x, F_y)
+    and torque T (contacts and fluid), with Coulomb bed friction for a bed normal load
+    ``load`` > 0 (static ``mu_s``, kinetic ``mu_k``).  In one dimension the y force, the
+    torque, v and omega are taken as zero.  Returns (x, y, heading, u, v, omega) after it
+    (heading wrapped into (-2 pi, 2 pi) once beyond).
+    """
+    if one_dimensional:
+        fy = 0.0
+        tq = 0.0
+    ui = u
+    vi = v
+    if one_dimensional:
+        vi = 0.0
+    if load > 0.0:
+        if ui == 0.0 and vi == 0.0 and math.sqrt(fx * fx + fy * fy) <= mu_s * load:
+            pass  # static friction holds: stays exactly at rest
+        else:
+            ut = ui + dt * fx / m
+            vt = vi + dt * fy / m
+            speed = math.sqrt(ut * ut + vt * vt)
+            dv = dt * mu_k * load / m
+            if speed <= dv:
+                ui = 0.0
+                vi = 0.0
+            else:
+                scale = 1.0 - dv / speed
+                ui = ut * scale
+                vi = vt * scale
+    else:
+        ui += dt * fx / m
+        vi += dt * fy / m
+    w = omega
+    if one_dimensional:
+        w = 0.0
+    else:
+        if load > 0.0:
+            lever = (2.0 / 3.0) * math.sqrt(2.0 * inert / m)
+            if not (w == 0.0 and abs(tq) <= mu_s * load * lever):
+                wt = w + dt * tq / inert
+                dw = dt * mu_k * load * lever / inert
+                if abs(wt) <= dw:
+                    w = 0.0
+                else:
+                    w = wt - math.copysign(dw, wt)
+        else:
+            w += dt * tq / inert
+    xn = x + dt * ui
+    yn = y
+    hn = heading
+    if not one_dimensional:
+        yn = y + dt * vi
+        hn = heading + dt * w
+        if abs(hn) > 2.0 * math.pi:
+            hn -= 2.0 * math.pi * np.round(hn / (2.0 * math.pi))
+    return xn, yn, hn, ui, vi, w
+
+
+@njit(**INLINE)
+def exit_side_of(x, y, wall_pos, wall_open):
+    """The open side (0 west, 1 east, 2 south, 3 north) a centre (x, y) lies beyond, or -1."""
+    if wall_open[0] and x < wall_pos[0]:
+        return 0
+    if wall_open[1] and x > wall_pos[1]:
+        return 1
+    if wall_open[2] and y < wall_pos[2]:
+        return 2
+    if wall_open[3] and y > wall_pos[3]:
+        return 3
+    return -1
 
 
 @njit(**SERIAL)
@@ -83,70 +159,20 @@ def _advance_range(lo, hi, bodies, work, obstacles, law, one_dimensional, t_end,
         mov = max(mov, max_overlap[i])
         if not active[i]:
             continue
-        m = mass[i]
         fx = contact_force[i, 0] + fluid_fx[i]
         fy = contact_force[i, 1] + fluid_fy[i]
         tq = contact_torque[i] + fluid_torque[i]
-        if one_dimensional:
-            fy = 0.0
-            tq = 0.0
-        load = bed_load[i]
-        ui = u[i]
-        vi = v[i]
-        if one_dimensional:
-            vi = 0.0
-        if load > 0.0:
-            if ui == 0.0 and vi == 0.0 and math.sqrt(fx * fx + fy * fy) <= mu_s * load:
-                pass  # static friction holds: stays exactly at rest
-            else:
-                ut = ui + dt * fx / m
-                vt = vi + dt * fy / m
-                speed = math.sqrt(ut * ut + vt * vt)
-                dv = dt * mu_k * load / m
-                if speed <= dv:
-                    ui = 0.0
-                    vi = 0.0
-                else:
-                    scale = 1.0 - dv / speed
-                    ui = ut * scale
-                    vi = vt * scale
-        else:
-            ui += dt * fx / m
-            vi += dt * fy / m
-        w = omega[i]
-        if one_dimensional:
-            w = 0.0
-        else:
-            inert = inertia[i]
-            if load > 0.0:
-                lever = (2.0 / 3.0) * math.sqrt(2.0 * inert / m)
-                if not (w == 0.0 and abs(tq) <= mu_s * load * lever):
-                    wt = w + dt * tq / inert
-                    dw = dt * mu_k * load * lever / inert
-                    if abs(wt) <= dw:
-                        w = 0.0
-                    else:
-                        w = wt - math.copysign(dw, wt)
-            else:
-                w += dt * tq / inert
+        xi, yi, hi_, ui, vi, wi = euler_body(x[i], y[i], heading[i], u[i], v[i], omega[i],
+                                             mass[i], inertia[i], fx, fy, tq, bed_load[i],
+                                             mu_s, mu_k, dt, one_dimensional)  # fmt: skip
         u[i] = ui
-        x[i] += dt * ui
+        x[i] = xi
         if not one_dimensional:
             v[i] = vi
-            omega[i] = w
-            y[i] += dt * vi
-            heading[i] += dt * w
-            if abs(heading[i]) > 2.0 * math.pi:
-                heading[i] -= 2.0 * math.pi * np.round(heading[i] / (2.0 * math.pi))
-        side = -1
-        if wall_open[0] and x[i] < wall_pos[0]:
-            side = 0
-        elif wall_open[1] and x[i] > wall_pos[1]:
-            side = 1
-        elif wall_open[2] and y[i] < wall_pos[2]:
-            side = 2
-        elif wall_open[3] and y[i] > wall_pos[3]:
-            side = 3
+            omega[i] = wi
+            y[i] = yi
+            heading[i] = hi_
+        side = exit_side_of(x[i], y[i], wall_pos, wall_open)
         if side >= 0:
             active[i] = False
             exit_side[i] = side
@@ -239,6 +265,60 @@ def integrate_and_walls(bodies, work, obstacles, grid, law, one_dimensional, t_e
         mov = max(mov, c_mov)
         _fixed_range(lo, hi, bodies, work, obstacles, grid, law, old, new, touches_next)
     return n_hist, n_targ, n_bad, d2, mov
+
+
+@njit(**SERIAL)
+def free_step(label, state, loads, obstacles, law, one_dimensional, dt, t_end):
+    """w' = w + dt (F_fluid - friction) / m, x' = x + dt w' of every active body in no cluster.
+
+    The bodies with ``label`` -1, which cannot touch anything during the step
+    (:func:`flotsim.dem.kernels.contact_clusters`), take one step of the whole ``dt`` (s)
+    under the fluid loads alone, by index in ``state`` (:class:`StateArrays`): the arithmetic
+    of a call of :func:`integrate_substep` with one sub-step and no contact, so the same
+    numbers.  Bodies whose centre crosses an open side are deactivated with exit time
+    ``t_end``.  Returns (number of bodies with a non-finite state after the step, the first
+    of them or -1).
+    """
+    x = state.x
+    y = state.y
+    heading = state.heading
+    u = state.u
+    v = state.v
+    omega = state.omega
+    active = state.active
+    n_bad = 0
+    first = -1
+    for i in range(label.shape[0]):
+        if label[i] >= 0 or not active[i]:
+            continue
+        xi, yi, hi_, ui, vi, wi = euler_body(
+            x[i], y[i], heading[i], u[i], v[i], omega[i], state.mass[i], state.inertia[i],
+            0.0 + loads.force[i, 0], 0.0 + loads.force[i, 1], 0.0 + loads.torque[i],
+            loads.bed[i], law.mu_s, law.mu_k, dt, one_dimensional,
+        )  # fmt: skip
+        u[i] = ui
+        x[i] = xi
+        if not one_dimensional:
+            v[i] = vi
+            omega[i] = wi
+            y[i] = yi
+            heading[i] = hi_
+        side = exit_side_of(x[i], y[i], obstacles.wall_pos, obstacles.wall_open)
+        if side >= 0:
+            active[i] = False
+            state.exit_side[i] = side
+            state.exit_time[i] = t_end
+            u[i] = 0.0
+            v[i] = 0.0
+            omega[i] = 0.0
+        elif not (
+            math.isfinite(x[i]) and math.isfinite(y[i]) and math.isfinite(heading[i])
+            and math.isfinite(u[i]) and math.isfinite(v[i]) and math.isfinite(omega[i])
+        ):  # fmt: skip
+            n_bad += 1
+            if first < 0:
+                first = i
+    return n_bad, first
 
 
 integrate_substep_serial = serial_twin(integrate_substep, "integrate_substep_serial")
