@@ -309,6 +309,7 @@ def _call_every_kernel(serial):
     k(kernels.neighbours, "store_pair_history")(cells.order, pairs.start, pairs.j, pairs.disp,
                                                 pairs.on, hist.count, hist.partner,
                                                 hist.disp)  # fmt: skip
+    kernels.free_step(np.full(n, -1), st, loads, obstacles, law, False, law.dt, law.dt)
 
 
 def test_every_kernel_compiles_with_its_bundles_and_twins_agree(monkeypatch):
@@ -319,18 +320,20 @@ def test_every_kernel_compiles_with_its_bundles_and_twins_agree(monkeypatch):
     for serial in (False, True):
         _call_every_kernel(serial)
     params = dem.DemParams(restitution=0.5, friction=0.4)
-    out = {}
-    for serial_below in (0, 10**9):
-        monkeypatch.setattr(integrator, "SERIAL_BELOW", serial_below)
-        state, walls, pier = _scene()
-        reps = [dem.advance(state, params, np.full((state.n, 2), 0.3), None, None, 4e-3,
-                            walls, pier) for _ in range(25)]
-        out[serial_below] = (state, reps)
-    (a, ra), (b, rb) = out[0], out[10**9]
-    for name in ("x", "y", "heading", "u", "v", "omega", "active", "hist_count", "hist_disp"):
-        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
-    assert sum(len(r.impacts) for r in ra) > 0 and not a.active.all()  # walls, pier, exits
-    assert [len(r.impacts) for r in ra] == [len(r.impacts) for r in rb]
+    for clusters in (False, True):  # every body sub-stepped, and per contact cluster
+        out = {}
+        for serial_below in (0, 10**9):
+            monkeypatch.setattr(integrator, "SERIAL_BELOW", serial_below)
+            state, walls, pier = _scene()
+            reps = [dem.advance(state, params, np.full((state.n, 2), 0.3), None, None, 4e-3,
+                                walls, pier, clusters=clusters) for _ in range(25)]
+            out[serial_below] = (state, reps)
+        (a, ra), (b, rb) = out[0], out[10**9]
+        for name in ("x", "y", "heading", "u", "v", "omega", "active", "hist_count",
+                     "hist_disp"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+        assert sum(len(r.impacts) for r in ra) > 0 and not a.active.all()  # walls, pier, exits
+        assert [len(r.impacts) for r in ra] == [len(r.impacts) for r in rb]
     missing = [name for name, d in _kernel_dispatchers().items()
                if not d.signatures and d.targetoptions.get("inline") != "always"
                and not name.rsplit(".", 1)[1].startswith("_")]
