@@ -4,7 +4,9 @@ Runs :class:`flotsim.scenarios.valley.ValleyFlood` (a 600 x 400 m valley at +250
 reservoir, cars of several densities with random positions and headings on dry ground) in
 two-way and in one-way coupling and prints, for each: steps, wall time, the smallest stable
 time step (the CFL and body-Courant step, not clipped to the end time), mass error, the
-exchange residual of the momentum ledger, and how often the exchange bound acted.
+exchange residual of the momentum ledger, how often the exchange bound acted, the wall
+time of each phase, and the DEM's work: steps with contact sub-steps, sub-steps per flow step
+(the largest group's) and body sub-steps per flow step (summed over the bodies).
 
     python benchmarks/bench_field.py                       # 100 and 1000 cars, 2 m cells, 60 s
     python benchmarks/bench_field.py --cars 300 --cell 1 --end 30
@@ -53,12 +55,16 @@ def run(sc: ValleyFlood, end: float) -> dict:
     steps = 0
     grounded = refloated = 0
     was = None
+    body_substeps = 0
     t0 = time.perf_counter()
     while model.time < end:
         dt = model.max_time_step(0.5)
         dt_min = min(dt_min, dt)
+        active = int(np.count_nonzero(model.bodies.active))
         model.time_step(min(dt, end - model.time))
         steps += 1
+        rep = model.last_report
+        body_substeps += getattr(rep, "body_substeps", 0) or rep.substeps * active
         g = model.last_forces.grounded & model.bodies.active
         if was is not None:
             refloated += int(np.sum(was & ~g & model.bodies.active))
@@ -76,7 +82,11 @@ def run(sc: ValleyFlood, end: float) -> dict:
             "refloat_events": refloated,
             "moved_over_20m": int(np.sum(np.abs(model.bodies.x - start_x) > 20.0)),
             "max_flow_speed": float(np.hypot(flow.u, flow.v).max()),
-            "phases_s": {k: round(v, 2) for k, v in model.phase_seconds.items()}}
+            "phases_s": {k: round(v, 2) for k, v in model.phase_seconds.items()},
+            "contact_steps": model.contact_steps,
+            "substeps_per_step": round(model.dem_substeps / max(steps, 1), 1),
+            "body_substeps_per_step": round(body_substeps / max(steps, 1), 1),
+            "active_bodies_at_end": int(np.count_nonzero(model.bodies.active))}
 
 
 def main() -> None:
