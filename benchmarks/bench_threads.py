@@ -3,7 +3,8 @@
     python benchmarks/bench_threads.py [--layers omp workqueue omp-passive] [--repeats 5]
 
 For each threading layer (a fresh process each: ``NUMBA_THREADING_LAYER``; ``omp-passive`` is
-the OpenMP layer with ``OMP_WAIT_POLICY=PASSIVE``) three workloads are timed with 1 and with
+the OpenMP layer with ``OMP_WAIT_POLICY=PASSIVE``, ``omp-spin`` with ``GOMP_SPINCOUNT=20000``,
+a short spin before sleeping) three workloads are timed with 1 and with
 all threads, on a quiet machine and with a competing load that the benchmark starts itself
 (one busy process per core but one, as a user's other program or a shared node; it is
 stopped, by its process id, before the benchmark ends):
@@ -34,6 +35,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 LAYERS = {"omp": {"NUMBA_THREADING_LAYER": "omp"},
           "omp-passive": {"NUMBA_THREADING_LAYER": "omp", "OMP_WAIT_POLICY": "PASSIVE"},
+          "omp-spin": {"NUMBA_THREADING_LAYER": "omp", "OMP_WAIT_POLICY": "",
+                       "GOMP_SPINCOUNT": "20000"},
           "workqueue": {"NUMBA_THREADING_LAYER": "workqueue"},
           "tbb": {"NUMBA_THREADING_LAYER": "tbb"}}
 
