@@ -66,7 +66,6 @@ from flotsim.dem import (
     footprint_size,
     open_impacts,
 )
-from flotsim.dem.integrator import substep_kernel
 from flotsim.errors import BlowUpError, UserError
 from flotsim.model import BodyModel
 
@@ -291,8 +290,7 @@ class CoupledModel(MomentumLedger, BodyModel):
         out = force_outputs(b.n)
         law = force_law(self.params.face_samples, p.water_density, p.gravity,
                         self.params.beta, self.params.dynamic_coefficient, dt)
-        kernel = body_pass if b.n >= PARALLEL_BODIES else body_pass_serial
-        self._n_touched = kernel(self._fa, body_arrays(b), self._counts, self._h_wet,
+        self._n_touched = self._pass_kernel()(self._fa, body_arrays(b), self._counts, self._h_wet,
                                  self._entries, self._sleep_speed, law, self.params.two_way,
                                  self._inv_water, self._asleep, out, get_num_threads())
         return as_fluid_forces(out)
@@ -316,7 +314,11 @@ class CoupledModel(MomentumLedger, BodyModel):
         (:mod:`flotsim.compiling`): the flow's step, and the debris' (forces, exchange,
         counter-forces, contacts and sub-steps)."""
         return [*self.flow.compile_parts(),
-                CompilePart("debris", (substep_kernel(self.bodies),), self._compile_debris)]
+                CompilePart("debris", (self._pass_kernel(),), self._compile_debris)]
+
+    def _pass_kernel(self):
+        """The kernel of :mod:`flotsim.coupling.body_pass` this model's steps call."""
+        return body_pass if self.bodies.n >= PARALLEL_BODIES else body_pass_serial
 
     def _compile_debris(self) -> None:
         """One coupled step with the flow held still, to compile the debris' kernels (in a
