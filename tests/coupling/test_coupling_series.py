@@ -9,43 +9,18 @@ import numpy as np
 import pandas as pd
 import pytest
 import xarray as xr
-from cli.test_resume import FOUR_BODIES  # tests/ is on sys.path (pytest's rootdir)
+from cli.test_resume import COUPLED  # tests/ is on sys.path (pytest's rootdir)
 
 import flotsim
 from flotsim.case.load import loads
 from flotsim.outputs import DebrisOutput
 
-CASE = """name = "series-coupled"
-[time]
-end = 2.0
-output_interval = 0.5
-gauge_interval = {interval}
-[grid]
-x = [0.0, 4.0]
-y = [0.0, 1.0]
-cell_size = 0.05
-[physics]
-manning = 0.01
-[bed]
-elevation = 250.0
-[[initial]]
-x = [0.0, 1.5]
-level = 250.3
-[[initial]]
-x = [1.5, 4.0]
-level = 250.05
-[boundaries]
-east = "wall"
-[[gauges]]
-name = "G1"
-x = 2.5
-y = 0.5
-[[structures]]
-name = "column"
-polygon = [[3.0, 0.4], [3.2, 0.4], [3.2, 0.6], [3.0, 0.6]]
-[output]
-plots = false
-""" + FOUR_BODIES
+#: the coupled resume case (a dam break at +250 m throwing four bodies against a column), with
+#: the gauge interval left open and no checkpoints
+CASE = (COUPLED.replace('name = "resume-coupled"', 'name = "series-coupled"')
+        .replace("output_interval = 0.25", "output_interval = 0.5")
+        .replace("gauge_interval = 0.02", "gauge_interval = {interval}")
+        .replace("checkpoint_interval = 0.1\n", ""))
 
 SERIES = {"debris.csv": ("body", ["x", "y", "heading", "u", "v", "omega", "draft"]),
           "structure_forces.csv": ("structure", ["fx", "fy", "fx_fluid", "fx_debris"]),
