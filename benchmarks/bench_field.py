@@ -31,6 +31,9 @@ from flotsim.benchmark import machine_description
 from flotsim.dem import DEBRIS_STIFFNESS
 from flotsim.scenarios.valley import ValleyFlood
 
+#: x extent of the valley of :class:`ValleyFlood` (m)
+VALLEY_LENGTH = 600.0
+
 
 def scenario(cars: int, cell: float, two_way: bool, seed: int,
              stiffness: float | None = None) -> ValleyFlood:
@@ -113,6 +116,14 @@ def main() -> None:
           f"{platform.python_version()}")
     run(scenario(4, 8.0, True, 1), 2.0)  # compile outside the timings
     for cars in args.cars:
+        sc = scenario(cars, args.cell, True, args.seed, stiffness)
+        outside = sc.x_range[1] - VALLEY_LENGTH
+        if outside > 0.0:
+            share = outside / (sc.x_range[1] - sc.x_range[0])
+            print(f"note: the parking area for {cars} cars ends at x = {sc.x_range[1]:.0f} m, "
+                  f"beyond the {VALLEY_LENGTH:.0f} m valley: about {100 * share:.0f} % of the "
+                  f"cars start outside and leave in the first step (the valley holds about "
+                  f"{int((VALLEY_LENGTH - 240.0) * 260.0 / 30.0):,} cars at 30 m^2 each)")
         figures = {}
         for two_way in (True, False):
             figures[two_way] = run(scenario(cars, args.cell, two_way, args.seed, stiffness),
