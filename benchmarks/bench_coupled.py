@@ -23,9 +23,10 @@ Three flows (``--scenario``), over a bed at +250 m with gentle bumps:
 The flow alone and the coupled model (two-way, Eqs. 4-7) are stepped from the same state with
 the same time steps; after a warm-up (compilation) each is timed over ``STEPS`` steps,
 ``REPEATS`` times, interleaved so that a busy machine slows both alike.  The coupled model's
-own clock of its parts (fluid forces with the footprint exchange, counter-force spreading,
-flow step, DEM step) gives the *coupling share*: (forces + counter-forces) over its own flow
-steps, which is what issue 28's target of <= 20 % counts (the DEM is reported apart).
+own clock of its parts (fluid forces with the footprint exchange, counter-force spreading
+with the drying shares after the flow step, flow step, DEM step) gives the *coupling share*:
+(forces + counter-forces) over its own flow steps, which is what issue 28's target of <= 20 %
+counts (the DEM is reported apart).
 
 ``--contact-substeps`` makes the DEM run its contact sub-steps in every step (as if a contact
 were always possible), instead of one sub-step in steps where no contact can occur.

@@ -368,6 +368,7 @@ class CoupledModel(MomentumLedger, BodyModel):
                 cut = forces.force * self._lost_share[:, None]
                 dried = cut[b.active].sum(axis=0) * dt
                 forces.force -= cut
+        t3b = clock()
         was_active = b.active.copy()
         p_before = self._body_momenta()
         report = advance(b, self.dem_params, forces.force, forces.torque, forces.bed_load, dt,
@@ -377,9 +378,9 @@ class CoupledModel(MomentumLedger, BodyModel):
         t4 = clock()
         ph = self.phase_seconds
         ph["forces"] += t1 - t0
-        ph["counter_forces"] += t2 - t1
+        ph["counter_forces"] += (t2 - t1) + (t3b - t3)  # spreading, and the drying shares
         ph["flow"] += t3 - t2
-        ph["dem"] += t4 - t3
+        ph["dem"] += t4 - t3b
         self.last_report = report
         self._book(forces, was_active, p_before, report, dt, dried, limited)
         self.exits.extend(report.exits)
