@@ -283,9 +283,21 @@ def advance(
     state.time = float(state.time) + (dt if status == Status.OK else (done + 1) * dt_sub)
     if status != Status.OK:
         raise _blow_up(state, params, status, bad)
-    mean = events.target_sum / dt
     impacts = (_impacts(state, structures, ev_buf, ev_n, body_stiffness(state, params, k_n))
                if ev_n else [])
+    return _report(state, dt, n_sub, dt_sub, k_n, was_active, impacts, events, mov,
+                   body_substeps=n_sub * int(np.count_nonzero(was_active)),
+                   contact_bodies=int(np.count_nonzero(was_active)),
+                   clusters=1 if np.any(was_active) else 0,
+                   cluster_tries=CLUSTER_ATTEMPTS + 1 if clusters else 0)
+
+
+def _report(state: BodyState, dt: float, n_sub: int, dt_sub: float, k_n: float,
+            was_active: np.ndarray, impacts: list, events: Events, mov: float,
+            **counts: int) -> StepReport:
+    """The :class:`StepReport` of a step: the mean obstacle forces over ``dt`` and their peaks
+    from ``events``, the exits, and the sub-step ``counts`` of the step's path."""
+    mean = events.target_sum / dt
     return StepReport(
         time=state.time,
         dt=dt,
@@ -299,10 +311,7 @@ def advance(
         wall_force=mean[:N_WALL_TARGETS],
         wall_peak_normal=events.target_peak[:N_WALL_TARGETS],
         max_overlap_ratio=float(mov),
-        body_substeps=n_sub * int(np.count_nonzero(was_active)),
-        contact_bodies=int(np.count_nonzero(was_active)),
-        clusters=1 if np.any(was_active) else 0,
-        cluster_tries=CLUSTER_ATTEMPTS + 1 if clusters else 0,
+        **counts,
     )
 
 
@@ -353,27 +362,11 @@ def _step_by_clusters(state, params, loads, dt, k_n, walls, structures, obstacle
         move = np.maximum(move, 2.0 * travel)
     state.time = float(state.time) + dt
     n_sub = int(group_n.max()) if group_n.size else 1
-    mean = events.target_sum / dt
     impacts = []
     if ev_n:
         rows = ev_buf[:ev_n]
         rows = rows[np.lexsort((rows[:, 0], rows[:, 3]))]  # by end, then body: as one loop
         impacts = _impacts(state, structures, rows, ev_n, body_stiffness(state, params, k_n))
-    return StepReport(
-        time=state.time,
-        dt=dt,
-        substeps=n_sub,
-        substep=dt / n_sub,
-        stiffness=k_n,
-        exits=_exits(state, was_active),
-        impacts=impacts,
-        structure_force=mean[N_WALL_TARGETS:],
-        structure_peak_normal=events.target_peak[N_WALL_TARGETS:],
-        wall_force=mean[:N_WALL_TARGETS],
-        wall_peak_normal=events.target_peak[:N_WALL_TARGETS],
-        max_overlap_ratio=float(mov),
-        body_substeps=int(body_substeps),
-        contact_bodies=int(n_members),
-        clusters=int(n_clusters),
-        cluster_tries=tries,
-    )
+    return _report(state, dt, n_sub, dt / n_sub, k_n, was_active, impacts, events, mov,
+                   body_substeps=int(body_substeps), contact_bodies=int(n_members),
+                   clusters=int(n_clusters), cluster_tries=tries)
