@@ -115,42 +115,6 @@ def exit_side_of(x, y, wall_pos, wall_open):
     return -1
 
 
-#: what :func:`store_step` found: the body stays, left through an open side, or is not finite
-STAYED, EXITED, NOT_FINITE = 0, 1, 2
-
-
-@njit(**INLINE)
-def store_step(i, new, x, y, heading, u, v, omega, active, exit_side, exit_time, t_end,
-               wall_pos, wall_open, one_dimensional):
-    """Store the stepped state ``new = (x, y, heading, u, v, omega)`` of body ``i`` (x and u
-    only in 1D); a body beyond an open side is deactivated with its exit side and time
-    ``t_end`` and its velocities zeroed.  Returns :data:`STAYED`, :data:`EXITED` or
-    :data:`NOT_FINITE`."""
-    xi, yi, hi_, ui, vi, wi = new
-    u[i] = ui
-    x[i] = xi
-    if not one_dimensional:
-        v[i] = vi
-        omega[i] = wi
-        y[i] = yi
-        heading[i] = hi_
-    side = exit_side_of(x[i], y[i], wall_pos, wall_open)
-    if side >= 0:
-        active[i] = False
-        exit_side[i] = side
-        exit_time[i] = t_end
-        u[i] = 0.0
-        v[i] = 0.0
-        omega[i] = 0.0
-        return EXITED
-    if not (
-        math.isfinite(x[i]) and math.isfinite(y[i]) and math.isfinite(heading[i])
-        and math.isfinite(u[i]) and math.isfinite(v[i]) and math.isfinite(omega[i])
-    ):  # fmt: skip
-        return NOT_FINITE
-    return STAYED
-
-
 @njit(**SERIAL)
 def _advance_range(lo, hi, bodies, work, obstacles, law, one_dimensional, t_end, touches):
     """w' = w + dt F / m, x' = x + dt w' for lo <= i < hi (serial part of
@@ -198,13 +162,30 @@ def _advance_range(lo, hi, bodies, work, obstacles, law, one_dimensional, t_end,
         fx = contact_force[i, 0] + fluid_fx[i]
         fy = contact_force[i, 1] + fluid_fy[i]
         tq = contact_torque[i] + fluid_torque[i]
-        new = euler_body(x[i], y[i], heading[i], u[i], v[i], omega[i], mass[i], inertia[i],
-                         fx, fy, tq, bed_load[i], mu_s, mu_k, dt, one_dimensional)
-        code = store_step(i, new, x, y, heading, u, v, omega, active, exit_side, exit_time,
-                          t_end, wall_pos, wall_open, one_dimensional)
-        if code == NOT_FINITE:
+        xi, yi, hi_, ui, vi, wi = euler_body(x[i], y[i], heading[i], u[i], v[i], omega[i],
+                                             mass[i], inertia[i], fx, fy, tq, bed_load[i],
+                                             mu_s, mu_k, dt, one_dimensional)  # fmt: skip
+        u[i] = ui
+        x[i] = xi
+        if not one_dimensional:
+            v[i] = vi
+            omega[i] = wi
+            y[i] = yi
+            heading[i] = hi_
+        side = exit_side_of(x[i], y[i], wall_pos, wall_open)
+        if side >= 0:
+            active[i] = False
+            exit_side[i] = side
+            exit_time[i] = t_end
+            u[i] = 0.0
+            v[i] = 0.0
+            omega[i] = 0.0
+        elif not (
+            math.isfinite(x[i]) and math.isfinite(y[i]) and math.isfinite(heading[i])
+            and math.isfinite(u[i]) and math.isfinite(v[i]) and math.isfinite(omega[i])
+        ):  # fmt: skip
             n_bad += 1
-        elif code == STAYED:
+        else:
             dx = x[i] - x_ref[i]
             dy = y[i] - y_ref[i]
             d2 = max(d2, dx * dx + dy * dy)
@@ -310,15 +291,30 @@ def free_step(label, state, loads, obstacles, law, one_dimensional, dt, t_end):
     for i in range(label.shape[0]):
         if label[i] >= 0 or not active[i]:
             continue
-        new = euler_body(
+        xi, yi, hi_, ui, vi, wi = euler_body(
             x[i], y[i], heading[i], u[i], v[i], omega[i], state.mass[i], state.inertia[i],
             0.0 + loads.force[i, 0], 0.0 + loads.force[i, 1], 0.0 + loads.torque[i],
             loads.bed[i], law.mu_s, law.mu_k, dt, one_dimensional,
         )  # fmt: skip
-        code = store_step(i, new, x, y, heading, u, v, omega, active, state.exit_side,
-                          state.exit_time, t_end, obstacles.wall_pos, obstacles.wall_open,
-                          one_dimensional)
-        if code == NOT_FINITE:
+        u[i] = ui
+        x[i] = xi
+        if not one_dimensional:
+            v[i] = vi
+            omega[i] = wi
+            y[i] = yi
+            heading[i] = hi_
+        side = exit_side_of(x[i], y[i], obstacles.wall_pos, obstacles.wall_open)
+        if side >= 0:
+            active[i] = False
+            state.exit_side[i] = side
+            state.exit_time[i] = t_end
+            u[i] = 0.0
+            v[i] = 0.0
+            omega[i] = 0.0
+        elif not (
+            math.isfinite(x[i]) and math.isfinite(y[i]) and math.isfinite(heading[i])
+            and math.isfinite(u[i]) and math.isfinite(v[i]) and math.isfinite(omega[i])
+        ):  # fmt: skip
             n_bad += 1
             if first < 0:
                 first = i
