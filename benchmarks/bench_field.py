@@ -31,8 +31,10 @@ from flotsim.benchmark import machine_description
 from flotsim.dem import DEBRIS_STIFFNESS
 from flotsim.scenarios.valley import ValleyFlood
 
-#: x extent of the valley of :class:`ValleyFlood` (m)
+#: x extent of the valley of :class:`ValleyFlood` (m), lengthened to hold the parking area
 VALLEY_LENGTH = 600.0
+#: valley (m) left below the parking area, where the flood carries the cars
+RUN_OUT = 150.0
 
 
 def scenario(cars: int, cell: float, two_way: bool, seed: int,
@@ -46,7 +48,8 @@ def scenario(cars: int, cell: float, two_way: bool, seed: int,
     return ValleyFlood(cars=cars, cell_size=cell, two_way=two_way, seed=seed,
                        densities=(150.0, 300.0, 500.0, 700.0),
                        x_range=(x0, x0 + length), y_range=(y0, y0 + width),
-                       contact_stiffness=stiffness)
+                       contact_stiffness=stiffness,
+                       length=max(VALLEY_LENGTH, x0 + length + RUN_OUT))
 
 
 def run(sc: ValleyFlood, end: float) -> dict:
@@ -117,13 +120,11 @@ def main() -> None:
     run(scenario(4, 8.0, True, 1), 2.0)  # compile outside the timings
     for cars in args.cars:
         sc = scenario(cars, args.cell, True, args.seed, stiffness)
-        outside = sc.x_range[1] - VALLEY_LENGTH
-        if outside > 0.0:
-            share = outside / (sc.x_range[1] - sc.x_range[0])
-            print(f"note: the parking area for {cars} cars ends at x = {sc.x_range[1]:.0f} m, "
-                  f"beyond the {VALLEY_LENGTH:.0f} m valley: about {100 * share:.0f} % of the "
-                  f"cars start outside and leave in the first step (the valley holds about "
-                  f"{int((VALLEY_LENGTH - 240.0) * 260.0 / 30.0):,} cars at 30 m^2 each)")
+        if sc.length > VALLEY_LENGTH:
+            print(f"note: the valley is lengthened to {sc.length:.0f} m (from "
+                  f"{VALLEY_LENGTH:.0f} m) to hold the parking area for {cars} cars "
+                  f"(x = {sc.x_range[0]:.0f}-{sc.x_range[1]:.0f} m) with {RUN_OUT:.0f} m "
+                  f"below it: {sc.flow().grid.cells:,} cells")
         figures = {}
         for two_way in (True, False):
             figures[two_way] = run(scenario(cars, args.cell, two_way, args.seed, stiffness),

@@ -118,3 +118,23 @@ def test_blow_up_message_names_the_cell_and_the_nearest_body():
         sim.run()
     msg = str(info.value)
     assert "fastest cell at x =" in msg and "nearest body 'car" in msg and "m from it" in msg
+
+
+def test_a_longer_valley_holds_its_parking_area_and_keeps_the_upper_valley():
+    """``length`` lengthens the grid and the sloping bed beyond 600 m; the first 600 m, the
+    reservoir and the cars parked beyond 600 m are those of the same case, none outside."""
+    short = ValleyFlood(cars=20, cell_size=8.0, x_range=(250.0, 560.0), y_range=(170.0, 230.0))
+    long_ = ValleyFlood(**{**short.__dict__, "length": 1200.0,
+                           "x_range": (250.0, 1100.0)})
+    a, b = short.flow(), long_.flow()
+    assert b.grid.nx == 150 and a.grid.nx == 75
+    np.testing.assert_array_equal(b.bed[:, :75], a.bed)
+    np.testing.assert_array_equal(b.depth[:, :75], a.depth)
+    rows = slice(10, 40)  # y = 80-320 m, away from the walls
+    fall = b.bed[rows, 75:].mean(axis=0)
+    slope = np.polyfit(b.grid.x[75:], fall, 1)[0]
+    assert slope == pytest.approx(-0.01, rel=0.2)  # the 1 % slope goes on beyond 600 m
+    bodies = long_.bodies()
+    assert bodies.x.max() > 600.0 and bodies.x.max() < 1100.0
+    model = long_.build()
+    assert int(model.bodies.active.sum()) == 20  # none starts outside the grid

@@ -1,11 +1,12 @@
 """A field-scale stress case: a dam-break flood down a winding valley full of parked cars.
 
-Generated, so it needs no data: a 600 m x 400 m valley at +250 m with a 1 % slope, a V-shaped
-cross-section and a 1 m deep meandering channel; a reservoir over its first 150 m, walls on
-three sides and an open outlet on the east; cars (boxes) parked on dry ground across the
-valley, where the flood front picks them up.  Bodies are one to three cells long, they ground
-and refloat at the wetting front and sit in water shallower than their draft — the normal
-case at real sites, and the one that made the two-way coupling of earlier versions blow up.
+Generated, so it needs no data: a 600 m x 400 m valley (longer with ``length``) at +250 m
+with a 1 % slope, a V-shaped cross-section and a 1 m deep meandering channel; a reservoir
+over its first 150 m, walls on three sides and an open outlet on the east; cars (boxes)
+parked on dry ground across the valley, where the flood front picks them up.  Bodies are one
+to three cells long, they ground and refloat at the wetting front and sit in water shallower
+than their draft — the normal case at real sites, and the one that made the two-way coupling
+of earlier versions blow up.
 
 >>> from flotsim.scenarios.valley import ValleyFlood
 >>> model = ValleyFlood(cars=10, cell_size=4.0).build()   # doctest: +SKIP
@@ -78,6 +79,11 @@ class ValleyFlood:
         The cars' effective contact stiffness (N/m), e.g.
         ``flotsim.dem.DEBRIS_STIFFNESS["car"]``; None (the default, with which the README's
         field-scale figures were measured): the automatic stiffness.
+    length : float
+        Length of the valley (m, default 600): the grid runs over ``0 <= x <= length``, the
+        bed keeps its 1 % slope beyond 600 m (below +250 m there) and the reservoir stays as
+        it is, so a longer valley holds a larger parking area (10,000 cars at 30 m^2 each
+        need about 1.2 km of it).
     """
 
     cars: int = 100
@@ -93,10 +99,11 @@ class ValleyFlood:
     manning: float = 0.03
     columns: int | None = None
     contact_stiffness: float | None = None
+    length: float = 600.0
 
     def flow(self) -> ShallowWaterModel:
         """The flow model with the reservoir at rest and a dry valley below it."""
-        grid = Grid(0.0, 600.0, 0.0, 400.0, self.cell_size)
+        grid = Grid(0.0, self.length, 0.0, 400.0, self.cell_size)
         xc, yc = np.meshgrid(grid.x, grid.y)
         bed = valley_bed(xc, yc)
         flow = ShallowWaterModel(grid, bed, SWEParameters(manning=self.manning),
