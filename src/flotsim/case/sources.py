@@ -257,9 +257,8 @@ def _generated_bodies(src, key: str, rng: np.random.Generator, grid: Grid,
                         "space inside the domain", key=key)
     shapely.prepare(area)
     x0, y0, x1, y1 = area.bounds
-    placed = [_footprint(b.shape, _dims(b), b.x, b.y, np.radians(b.heading))
-              for b in others if b.y is not None]
-    boxes = [g.bounds for g in placed]
+    placed = _Placed([_footprint(b.shape, _dims(b), b.x, b.y, np.radians(b.heading))
+                      for b in others if b.y is not None])
     gap = 0.5 * src.spacing
     out: list[DebrisSpec] = []
     for n in range(1, src.count + 1):
@@ -280,15 +279,14 @@ def _generated_bodies(src, key: str, rng: np.random.Generator, grid: Grid,
             if not area.contains(foot):
                 continue
             grown = shapely.affinity.translate(grown0, x, y) if gap > 0 else foot
-            if _hits(grown, boxes, placed):
+            if placed.hits(grown):
                 continue
-            placed.append(grown)
-            boxes.append(grown.bounds)
+            placed.add(grown)
             values.update(x=float(x), y=float(y))
             out.append(_body(values, key, source))
             break
         else:
-            cover = sum(g.area for g in placed[len(placed) - len(out):])
+            cover = sum(g.area for g in placed.geoms[len(placed.geoms) - len(out):])
             raise CaseError(
                 f"{source}: {key}.count: could place only {len(out)} of the {src.count} bodies "
                 f"of source {src.name!r} without overlap in its area ({area.area:.4g} m², of "
@@ -301,12 +299,30 @@ def _dims(body: DebrisSpec) -> np.ndarray:
     return np.array([getattr(body, k) for k in _DIM_KEYS[body.shape]] + [0.0] * 3)[:3]
 
 
-def _hits(geom, boxes: list, placed: list) -> bool:
-    """True when ``geom`` intersects one of the placed footprints (bounding boxes first)."""
-    if not boxes:
-        return False
-    b = np.asarray(boxes)
-    gx0, gy0, gx1, gy1 = geom.bounds
-    near = np.nonzero((b[:, 0] <= gx1) & (b[:, 2] >= gx0) & (b[:, 1] <= gy1)
-                      & (b[:, 3] >= gy0))[0]
-    return any(geom.intersects(placed[i]) for i in near)
+class _Placed:
+    """The footprints placed so far (shapely) and their bounding boxes, an array that grows
+    by doubling, so each test of a new footprint reads the boxes without copying them."""
+
+    def __init__(self, geoms: list) -> None:
+        self.geoms: list = []
+        self._boxes = np.empty((max(64, 2 * len(geoms)), 4))
+        for g in geoms:
+            self.add(g)
+
+    def add(self, geom) -> None:
+        n = len(self.geoms)
+        if n == self._boxes.shape[0]:
+            self._boxes = np.concatenate([self._boxes, np.empty_like(self._boxes)])
+        self._boxes[n] = geom.bounds
+        self.geoms.append(geom)
+
+    def hits(self, geom) -> bool:
+        """True when ``geom`` intersects one of the placed footprints (bounding boxes
+        first)."""
+        if not self.geoms:
+            return False
+        b = self._boxes[:len(self.geoms)]
+        gx0, gy0, gx1, gy1 = geom.bounds
+        near = np.nonzero((b[:, 0] <= gx1) & (b[:, 2] >= gx0) & (b[:, 1] <= gy1)
+                          & (b[:, 3] >= gy0))[0]
+        return any(geom.intersects(self.geoms[i]) for i in near)

@@ -122,18 +122,30 @@ def structure_overlaps(p: ArrayLike, q: ArrayLike, radius: ArrayLike,
     centre lies inside the polygon.
     """
     from matplotlib.path import Path as MplPath
+    from scipy.spatial import cKDTree
 
     p = np.asarray(p, float)
     q = np.asarray(q, float)
     r = np.asarray(radius, float)
-    out = []
+    out: list[tuple[int, int]] = []
+    if p.shape[0] == 0:
+        return out
     centre = 0.5 * (p + q)
+    # only the bodies whose bounding circle reaches the polygon's can overlap it
+    reach = float(np.max(0.5 * np.hypot(*(q - p).T) + r))
+    tree = cKDTree(centre)
     for s, poly in enumerate(polygons):
         v = np.asarray(poly, float)
+        mid = 0.5 * (v.min(axis=0) + v.max(axis=0))
+        near = np.array(sorted(tree.query_ball_point(
+            mid, float(np.max(np.hypot(*(v - mid).T))) + reach)), dtype=np.intp)
+        if near.size == 0:
+            continue
         w = np.roll(v, -1, axis=0)
-        dist = segment_distance(p[:, None, :], q[:, None, :], v[None, :, :], w[None, :, :])
-        touching = np.min(dist, axis=1) < r * (1.0 - 1e-9)
-        inside = MplPath(v).contains_points(centre)
-        for b in np.flatnonzero(touching | inside):
+        dist = segment_distance(p[near, None, :], q[near, None, :], v[None, :, :],
+                                w[None, :, :])  # fmt: skip
+        touching = np.min(dist, axis=1) < r[near] * (1.0 - 1e-9)
+        inside = MplPath(v).contains_points(centre[near])
+        for b in near[touching | inside]:
             out.append((int(b), s))
     return sorted(out)

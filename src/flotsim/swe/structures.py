@@ -74,36 +74,40 @@ class StructureFaces:
 def structure_faces(labels: np.ndarray) -> StructureFaces:
     """Find, for each structure label, the x and y faces between it and fluid cells.
 
-    Without structures (all labels 0) nothing grid-sized is allocated; with them, one
-    structure's face masks at a time (bytes a cell), no index grids."""
+    One pass over the grid whatever the number of structures: the wall faces of all of them
+    (a labelled cell beside a fluid cell, inside the domain) are found together and split by
+    label, each structure's faces in row-major order.  Without structures (all labels 0)
+    nothing grid-sized is allocated."""
     ny, nx = labels.shape
     n = int(labels.max()) if labels.size else 0
-    x_faces: list[np.ndarray] = []
-    y_faces: list[np.ndarray] = []
     if n < 1:
-        return StructureFaces(x_faces, y_faces)
+        return StructureFaces([], [])
     padded = np.zeros((ny + 2, nx + 2), dtype=np.int32)
     padded[1:-1, 1:-1] = labels
-    # x face west of padded cell (j, i), between (j, i-1) and (j, i), for i in 1..nx+1
-    left = padded[1:-1, 0:-1]
-    right = padded[1:-1, 1:]
-    # y face south of padded cell (j, i), between (j-1, i) and (j, i), for j in 1..ny+1
-    below = padded[0:-1, 1:-1]
-    above = padded[1:, 1:-1]
-    for k in range(1, n + 1):
-        mx = ((left == k) & (right == 0) & _interior_x(nx)) | (
-            (right == k) & (left == 0) & _interior_x(nx)
-        )
-        my = ((below == k) & (above == 0) & _interior_y(ny)) | (
-            (above == k) & (below == 0) & _interior_y(ny)
-        )
-        # the faces in row-major order: mx covers rows 1..ny, columns 1..nx+1 of the padded
-        # grid, my rows 1..ny+1, columns 1..nx
-        jx, ix = np.nonzero(mx)
-        jy, iy = np.nonzero(my)
-        x_faces.append(np.ravel_multi_index((jx + 1, ix + 1), (ny + 2, nx + 2)))
-        y_faces.append(np.ravel_multi_index((jy + 1, iy + 1), (ny + 2, nx + 2)))
+    shape = (ny + 2, nx + 2)
+    # x face west of padded cell (j, i), between (j, i-1) and (j, i), for i in 1..nx+1;
+    # the mask covers rows 1..ny, columns 1..nx+1 of the padded grid
+    x_faces = _faces_by_label(padded[1:-1, 0:-1], padded[1:-1, 1:], _interior_x(nx), n,
+                              shape)  # fmt: skip
+    # y face south of padded cell (j, i), between (j-1, i) and (j, i), for j in 1..ny+1;
+    # the mask covers rows 1..ny+1, columns 1..nx
+    y_faces = _faces_by_label(padded[0:-1, 1:-1], padded[1:, 1:-1], _interior_y(ny), n,
+                              shape)  # fmt: skip
     return StructureFaces(x_faces, y_faces)
+
+
+def _faces_by_label(a: np.ndarray, b: np.ndarray, interior: np.ndarray, n: int,
+                    shape: tuple[int, int]) -> list[np.ndarray]:
+    """Flat padded indices of the faces between the cells ``a`` and ``b`` (labels, same
+    shape) where exactly one side is fluid (label 0), for labels 1..n in turn, each in
+    row-major order; ``interior`` masks out the faces on the domain boundary."""
+    wall = (a != b) & ((a == 0) | (b == 0)) & interior
+    j, i = np.nonzero(wall)  # row-major
+    label = np.maximum(a[j, i], b[j, i])
+    order = np.argsort(label, kind="stable")  # by label, row-major within one
+    flat = np.ravel_multi_index((j[order] + 1, i[order] + 1), shape)
+    bounds = np.searchsorted(label[order], np.arange(1, n + 2))
+    return [flat[bounds[k]:bounds[k + 1]] for k in range(n)]
 
 
 def _interior_x(nx: int) -> np.ndarray:
