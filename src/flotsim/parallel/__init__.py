@@ -1,0 +1,19 @@
+"""One run over many processes (MPI): the decomposition of the grid into blocks.
+
+``decomposition``  the process grid, the blocks with their halo, the load balance
+"""
+
+from flotsim.parallel.decomposition import (
+    COLUMN_ALIGN,
+    HALO_COLUMNS,
+    HALO_ROWS,
+    Block,
+    Decomposition,
+    choose_process_grid,
+    decompose,
+    split_axis,
+    work_weight,
+)
+
+__all__ = ["COLUMN_ALIGN", "HALO_COLUMNS", "HALO_ROWS", "Block", "Decomposition",
+           "choose_process_grid", "decompose", "split_axis", "work_weight"]

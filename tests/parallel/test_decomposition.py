@@ -1,0 +1,87 @@
+"""The blocks of a run over many processes: cuts, halo, balance, and the errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flotsim.errors import CaseError
+from flotsim.parallel import (
+    COLUMN_ALIGN,
+    HALO_COLUMNS,
+    HALO_ROWS,
+    choose_process_grid,
+    decompose,
+    split_axis,
+    work_weight,
+)
+
+
+def test_split_axis_balances_the_weight_and_aligns_the_cuts():
+    w = np.ones(1000)
+    w[:200] = 5.0  # the first fifth holds half the work
+    cuts = split_axis(w, 2, align=16, min_size=16)
+    assert cuts[0] == 0 and cuts[-1] == 1000 and cuts[1] % 16 == 0
+    left, right = w[:cuts[1]].sum(), w[cuts[1]:].sum()
+    assert abs(left - right) <= 16 * 5.0  # within one aligned group of the best cut
+    assert abs(cuts[1] - 180) <= 8  # half of the 1,800 of work lies 180 cells in
+
+
+def test_split_axis_keeps_room_for_every_part():
+    w = np.zeros(64)
+    w[0] = 1.0  # all the work in the first cell: the cuts still leave every part its cells
+    cuts = split_axis(w, 4, align=16, min_size=16)
+    np.testing.assert_array_equal(cuts, [0, 16, 32, 48, 64])
+    with pytest.raises(ValueError):
+        split_axis(np.ones(63), 4, align=16, min_size=16)
+
+
+def test_blocks_tile_the_grid_and_their_windows_hold_the_halo():
+    rng = np.random.default_rng(3)
+    weight = work_weight(rng.uniform(0.0, 1.0, (90, 300)), np.zeros((90, 300)), 0.5)
+    dec = decompose(weight, 3, 2)
+    owner = np.full((90, 300), -1)
+    for b in dec.blocks:
+        assert b.rank == b.iy * 3 + b.ix
+        assert owner[b.rows[0]:b.rows[1], b.cols[0]:b.cols[1]].max() == -1  # no overlap
+        owner[b.rows[0]:b.rows[1], b.cols[0]:b.cols[1]] = b.rank
+        assert b.cols[0] % COLUMN_ALIGN == 0 and b.window_cols[0] % COLUMN_ALIGN == 0
+        for own, win, n, halo in ((b.cols, b.window_cols, 300, HALO_COLUMNS),
+                                  (b.rows, b.window_rows, 90, HALO_ROWS)):
+            assert win[0] == max(own[0] - halo, 0) and win[1] == min(own[1] + halo, n)
+    assert owner.min() == 0  # every cell owned
+    assert dec.work.sum() == pytest.approx(weight.sum())
+    assert 1.0 <= dec.load_balance < 1.15
+
+
+def test_the_chosen_grid_cuts_across_the_long_side():
+    weight = np.ones((64, 2048))
+    dec = choose_process_grid(weight, 4)
+    assert (dec.px, dec.py) == (4, 1)  # 4 x 1: halo 2 x 64 x 16 a block, not 2 x 2048 x 2
+    # a square: strips of rows, since a column cut carries a 16-column halo and a row cut a
+    # 2-row one (2 x 2 blocks: 4,640 halo cells a block; 1 x 4: at most 2,048)
+    square = choose_process_grid(np.ones((512, 512)), 4)
+    assert (square.px, square.py) == (1, 4)
+    assert square.load_balance == pytest.approx(1.0)
+    assert max(b.halo_cells for b in square.blocks) == 2 * HALO_ROWS * 512
+
+
+def test_dry_land_weighs_less_so_the_wet_side_is_cut_into_smaller_blocks():
+    bed = np.broadcast_to(np.linspace(-10.0, 10.0, 1024), (128, 1024))
+    weight = work_weight(bed, np.zeros_like(bed), 0.0)  # wet (or wettable) west of x = 512
+    dec = decompose(weight, 2, 1)
+    # the work is 512 + 0.1 x 512 columns: half of it lies 281.6 columns from the west
+    assert abs(dec.blocks[0].cols[1] - 281.6) <= COLUMN_ALIGN / 2
+    assert dec.load_balance < 1.05
+
+
+def test_a_fixed_grid_must_multiply_to_the_ranks_and_fit():
+    weight = np.ones((100, 256))
+    assert choose_process_grid(weight, 6, fixed=(3, 2)).summary()["ranks"] == [3, 2]
+    with pytest.raises(CaseError, match=r"parallel.ranks: \[3, 2\] is 6 blocks.*4 processes"):
+        choose_process_grid(weight, 4, fixed=(3, 2))
+    with pytest.raises(CaseError, match="parallel.ranks: 32 blocks along x need at least 512"):
+        choose_process_grid(weight, 32, fixed=(32, 1))
+    with pytest.raises(CaseError, match="cannot be cut into 64 blocks") as err:
+        choose_process_grid(np.ones((10, 32)), 64)
+    assert err.value.key == "parallel.ranks"
