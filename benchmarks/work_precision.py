@@ -214,6 +214,13 @@ def flotsim_model(problem: str, cell: float, scheme: str, riemann: str, angle: f
 
 
 _WARM: set = set()
+#: before each run, wait while this file exists (``--pause-file``)
+PAUSE: list[Path] = []
+
+
+def _pause() -> None:
+    while PAUSE and PAUSE[0].exists():
+        time.sleep(10.0)
 
 
 def _warm_up(scheme: str, riemann: str, limiter: str) -> None:
@@ -235,6 +242,7 @@ def run_flotsim(problem: str, cell: float, scheme: str, riemann: str, courant: f
     _warm_up(scheme, riemann, limiter)
 
     def once():
+        _pause()
         m = flotsim_model(problem, cell, scheme, riemann, angle, limiter)
         w, c = time.perf_counter(), time.process_time()
         run_to(m, END, courant)
@@ -290,6 +298,7 @@ def run_pyclaw(problem: str, cell: float, angle: float, repeats: int):
         return claw
 
     def once():
+        _pause()
         claw = controller(n, cell)
         with tempfile.TemporaryDirectory() as tmp, contextlib.chdir(tmp):
             w, c = time.perf_counter(), time.process_time()
@@ -338,6 +347,7 @@ def seaside_run(folder: Path, cell: float, scheme: str, riemann: str, courant: f
     from flotsim.validation import nthmp
 
     _warm_up(scheme, riemann, limiter)
+    _pause()
     model = nthmp.seaside_model(folder, cell, scheme=scheme, riemann=riemann)
     if limiter != "minmod":
         raise ValueError("the Seaside set-up takes the default limiter only")
@@ -635,8 +645,11 @@ def main(argv: list[str] | None = None) -> list[Row]:
     ap.add_argument("--out", type=Path,
                     default=Path(__file__).resolve().parent / "results" / "work_precision")
     ap.add_argument("--quick", action="store_true", help="smoke run of a few seconds")
-    ap.add_argument("--problems", nargs="+", default=["radial", "stoker"],
-                    choices=["radial", "stoker"])
+    ap.add_argument("--problems", nargs="*", default=["radial", "stoker"],
+                    choices=["radial", "stoker"], help="(none: --seaside only)")
+    ap.add_argument("--pause-file", type=Path, default=None,
+                    help="before each run, wait while this file exists (a shared machine's "
+                         "quiet flag)")
     ap.add_argument("--seaside", action="store_true",
                     help="add the Seaside gauges against a 5 cm run (gis extra; ~30 min)")
     ap.add_argument("--no-pyclaw", action="store_true")
@@ -657,6 +670,8 @@ def main(argv: list[str] | None = None) -> list[Row]:
     if a.seaside:
         require_extra(__file__, "gis", "rasterio", why="for --seaside")
     a.out.mkdir(parents=True, exist_ok=True)
+    if a.pause_file:
+        PAUSE[:] = [a.pause_file]
     path = a.out / "work_precision.csv"
     lines: list[str] = []
 
