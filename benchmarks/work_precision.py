@@ -18,8 +18,8 @@ Error against wall time, one curve per combination across resolutions, for:
   the exact cell average (the fraction of each cell behind the dam, 16 x 16 sub-points), the
   same in both codes.  Measure: the L1 depth error (m) over the cells of a band 25 m either
   side of the dam and 20 m along it, against :func:`flotsim.analytic.stoker` along the
-  normal; no wave reflected by a wall reaches the band by 2 s (it lies >= 28 m from every
-  wall; the fastest signal, u + c in the middle state, is 12.5 m/s);
+  normal; no wave reflected by a wall reaches the band by 2 s (it lies >= 28.2 m from every
+  wall; the fastest signal, u + c = 13.6 m/s in the middle state, goes 27.1 m);
 - ``seaside`` (``--seaside``; needs the gis extra, and about 20-30 minutes on two cores):
   the Seaside case of ``flotsim validate`` on 20, 15 and 10 cm cells, NRMSE of depth
   (``seaside_depth``) and of h u^2 (``seaside_hu2``) at B1, B4, B6 and B9 over 20-40 s (mean
@@ -115,6 +115,13 @@ class Row:
     cpu_s: float
     error: float
     mirror: float = float("nan")
+
+    @property
+    def key(self) -> tuple:
+        """What identifies the run and measure (rows of a rerun replace those of the same
+        key)."""
+        return (self.measure, self.code, self.scheme, self.riemann, self.courant,
+                self.limiter, self.threads, self.cell)
 
     @property
     def combo(self) -> str:
@@ -223,15 +230,19 @@ def _pause() -> None:
         time.sleep(10.0)
 
 
-def _warm_up(scheme: str, riemann: str, limiter: str) -> None:
-    """Compile (or load) the kernels of a scheme, solver and limiter: two steps on a small
-    grid."""
-    if (scheme, riemann, limiter) in _WARM:
+def _warm_up(model) -> None:
+    """Compile (or load) the kernels ``model`` runs: two steps of it, once per scheme, solver,
+    limiter and kernel family (serial below ``kernels.SERIAL_CELLS`` cells, block-parallel
+    above: each compiles on its first call)."""
+    from flotsim.swe import kernels
+
+    p = model.parameters
+    key = (p.scheme, p.riemann, p.limiter, model.grid.cells >= kernels.SERIAL_CELLS)
+    if key in _WARM:
         return
-    m = flotsim_model("radial", 10.0, scheme, riemann, limiter=limiter)
     for _ in range(2):
-        m.time_step(m.max_time_step(0.5))
-    _WARM.add((scheme, riemann, limiter))
+        model.time_step(model.max_time_step(0.5))
+    _WARM.add(key)
 
 
 def run_flotsim(problem: str, cell: float, scheme: str, riemann: str, courant: float,
@@ -239,7 +250,7 @@ def run_flotsim(problem: str, cell: float, scheme: str, riemann: str, courant: f
     """Final model, steps, wall and CPU seconds (the stepping loop) of one flotsim run."""
     from flotsim.validation.core import run_to
 
-    _warm_up(scheme, riemann, limiter)
+    _warm_up(flotsim_model(problem, cell, scheme, riemann, angle, limiter))
 
     def once():
         _pause()
@@ -346,11 +357,11 @@ def seaside_run(folder: Path, cell: float, scheme: str, riemann: str, courant: f
     the stepping loop (gauge sampling included)."""
     from flotsim.validation import nthmp
 
-    _warm_up(scheme, riemann, limiter)
-    _pause()
-    model = nthmp.seaside_model(folder, cell, scheme=scheme, riemann=riemann)
     if limiter != "minmod":
         raise ValueError("the Seaside set-up takes the default limiter only")
+    _warm_up(nthmp.seaside_model(folder, cell, scheme=scheme, riemann=riemann))
+    _pause()
+    model = nthmp.seaside_model(folder, cell, scheme=scheme, riemann=riemann)
     table = nthmp.seaside_gauges(folder)
     rec = nthmp.PointSeries.at(model, table[["x_m", "y_m"]].to_numpy(dtype=float))
     w, c = time.perf_counter(), time.process_time()
@@ -599,7 +610,7 @@ def parse_combo(text: str) -> tuple[str, str, float, str]:
 
 
 def sweep(problems, combos, threads_list, repeats: int, with_pyclaw: bool, quick: bool,
-          log) -> list[Row]:
+          log, only_cells=None) -> list[Row]:
     from numba import set_num_threads
 
     cells = QUICK_CELLS if quick else CELLS
@@ -612,6 +623,8 @@ def sweep(problems, combos, threads_list, repeats: int, with_pyclaw: bool, quick
     for problem, angle in cases:
         tag = problem + (f"{angle:g}" if problem == "stoker" else "")
         for cell in cells[problem]:
+            if only_cells and not any(abs(cell - c) < 1e-9 for c in only_cells):
+                continue
             for threads in threads_list:
                 set_num_threads(threads)
                 for scheme, riemann, courant, limiter in combos:
@@ -663,7 +676,10 @@ def main(argv: list[str] | None = None) -> list[Row]:
                     help="combinations for --seaside (default: those of --combos)")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--append", action="store_true",
-                    help="add the rows to the CSV in --out instead of replacing it")
+                    help="add the rows to the CSV in --out (replacing rows of the same run) "
+                         "instead of replacing it")
+    ap.add_argument("--cells", type=float, nargs="+", default=None,
+                    help="only these cell sizes (m) of the radial and Stoker problems")
     ap.add_argument("--replot", action="store_true",
                     help="only redraw and report from the CSV in --out")
     a = ap.parse_args(argv)
@@ -694,8 +710,8 @@ def main(argv: list[str] | None = None) -> list[Row]:
         log(f"machine: {machine_description()}")
         log(f"flotsim threads {a.threads}, PyClaw serial; wall = min over up to "
             f"{a.repeats} runs of the stepping loop")
-        rows = read_csv(path) if a.append and path.is_file() else []
-        rows += sweep(a.problems, combos, a.threads, a.repeats, with_pyclaw, a.quick, log)
+        new = sweep(a.problems, combos, a.threads, a.repeats, with_pyclaw, a.quick, log,
+                    a.cells)
         if a.seaside:
             from numba import set_num_threads
 
@@ -704,7 +720,10 @@ def main(argv: list[str] | None = None) -> list[Row]:
 
             set_num_threads(a.threads[0])
             folder = default_data_dir() / SEASIDE
-            rows += seaside_sweep(folder, a.seaside_combos or combos, a.threads[0], log)
+            new += seaside_sweep(folder, a.seaside_combos or combos, a.threads[0], log)
+        rows = read_csv(path) if a.append and path.is_file() else []
+        keys = {r.key for r in new}
+        rows = [r for r in rows if r.key not in keys] + new
         write_csv(rows, path)
         log(f"\nwrote {path}")
     report(rows, log)
