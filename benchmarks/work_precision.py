@@ -473,47 +473,66 @@ def curves(rows: list[Row], measure: str) -> dict[str, list[Row]]:
     return out
 
 
-def report(rows: list[Row], log) -> None:
+def report(rows: list[Row], log, clock: str = "wall_s") -> None:
+    """Print, per measure, the Pareto front (single-threaded runs) and the flotsim-only one,
+    and the speed-up at equal error against PyClaw, on ``clock`` (``wall_s`` or ``cpu_s``:
+    process CPU time, which a shared machine's other load inflates less)."""
+    what = "wall" if clock == "wall_s" else "CPU"
     measures = list(dict.fromkeys(r.measure for r in rows))
     on_front: dict[str, int] = {}
+    points_on_front: dict[str, int] = {}
+    table: dict[str, dict[str, float]] = {}
     for measure in measures:
         cs = curves(rows, measure)
-        pts = [(r.wall_s, r.error, name, r.cell) for name, rs in cs.items() for r in rs
+        pts = [(getattr(r, clock), r.error, name, r.cell) for name, rs in cs.items() for r in rs
                if r.threads == 1]
-        log(f"\n== {measure}: Pareto front (single-threaded; wall s, error, combination, cell)")
+        log(f"\n== {measure}: Pareto front, {what} time (single-threaded; s, error, "
+            "combination, cell)")
         for i in pareto_front([(p[0], p[1]) for p in pts]):
             w, e, name, cell = pts[i]
             log(f"   {w:9.3f} {e:9.5f}  {name:22s} {cell:g} m")
         flot = [p for p in pts if p[2] != "PyClaw"]
         fi = pareto_front([(p[0], p[1]) for p in flot])
-        names = sorted({flot[i][2] for i in fi})
-        for n in names:
+        for n in {flot[i][2] for i in fi}:
             on_front[n] = on_front.get(n, 0) + 1
+        for i in fi:
+            points_on_front[flot[i][2]] = points_on_front.get(flot[i][2], 0) + 1
         log("   flotsim-only front: " + ", ".join(
             f"{flot[i][2]} @ {flot[i][3]:g} m" for i in fi))
         if "PyClaw" not in cs:
             continue
-        claw = [(r.wall_s, r.error) for r in cs["PyClaw"]]
-        log("   speed-up at equal error (PyClaw wall / flotsim wall; median [min-max] of the "
-            "interpolated points):")
+        claw = [(getattr(r, clock), r.error) for r in cs["PyClaw"]]
+        log(f"   speed-up at equal error (PyClaw {what} / flotsim {what}; median [min-max] of "
+            "the interpolated points):")
         best = None
         for name, rs in cs.items():
             if name == "PyClaw":
                 continue
-            s = speedup([(r.wall_s, r.error) for r in rs], claw)
-            if not s:
+            sp = speedup([(getattr(r, clock), r.error) for r in rs], claw)
+            if not sp:
                 continue
-            med = float(np.median(s))
+            med = float(np.median(sp))
             if best is None or med > best[1]:
                 best = (name, med)
             cand = tuple(getattr(rs[0], k) for k in ("scheme", "riemann", "courant", "limiter"))
-            if cand in CANDIDATES or "thr" in name:
-                log(f"     {name:24s} {med:6.1f}x [{min(s):.1f}-{max(s):.1f}] ({len(s)} pts)")
+            if cand in CANDIDATES or "thr" in name or rs[0].limiter != "minmod":
+                table.setdefault(name, {})[measure] = med
+                log(f"     {name:24s} {med:6.1f}x [{min(sp):.1f}-{max(sp):.1f}] "
+                    f"({len(sp)} pts)")
         if best:
             log(f"     best: {best[0]} {best[1]:.1f}x")
-    log("\nmeasures on whose flotsim-only front each combination has a point:")
-    for n, k in sorted(on_front.items(), key=lambda kv: -kv[1]):
-        log(f"   {n:24s} {k} of {len(measures)}")
+            table.setdefault("best (" + what + ")", {})[measure] = best[1]
+    log(f"\nflotsim-only fronts ({what} time): measures on which each combination has a "
+        "point, and its points on them")
+    for n, k in sorted(on_front.items(), key=lambda kv: (-kv[1], -points_on_front[kv[0]])):
+        log(f"   {n:24s} {k} of {len(measures)} measures, {points_on_front[n]} points")
+    if table:
+        ms = [m for m in measures if any(m in v for v in table.values())]
+        log(f"\nspeed-up over PyClaw at equal error ({what} time, median):")
+        log(f"   {'':24s} " + " ".join(f"{m:>9s}" for m in ms))
+        for n, v in table.items():
+            log(f"   {n:24s} " + " ".join(
+                f"{v[m]:8.1f}x" if m in v else f"{'-':>9s}" for m in ms))
 
 
 def plot(rows: list[Row], out: Path) -> list[Path]:
@@ -583,7 +602,8 @@ def read_csv(path: Path) -> list[Row]:
     with path.open() as f:
         for d in csv.DictReader(f):
             rows.append(Row(d["problem"], d["measure"], d["code"], d["scheme"], d["riemann"],
-                            float(d["courant"]), d["limiter"], int(d["threads"]), float(d["cell"]),
+                            float(d["courant"]), d.get("limiter", "minmod"),
+                            int(d["threads"]), float(d["cell"]),
                             int(d["steps"]), float(d["wall_s"]), float(d["cpu_s"]),
                             float(d["error"]), float(d["mirror"] or "nan")))
     return rows
@@ -727,6 +747,7 @@ def main(argv: list[str] | None = None) -> list[Row]:
         write_csv(rows, path)
         log(f"\nwrote {path}")
     report(rows, log)
+    report(rows, log, "cpu_s")
     for p in plot(rows, a.out):
         log(f"wrote {p}")
     (a.out / ("report_replot.txt" if a.replot else "report.txt")).write_text(
