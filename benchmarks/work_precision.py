@@ -448,6 +448,21 @@ def wall_at_error(curve: list[tuple[float, float]], error: float) -> float:
     return float(np.exp(np.interp(x, le, lw)))
 
 
+def wall_at_error_extrapolated(curve: list[tuple[float, float]],
+                               error: float) -> tuple[float, bool]:
+    """:func:`wall_at_error`, or beyond the curve's error range the line through its two
+    nearest Pareto points (log-log); and whether it was extrapolated."""
+    w = wall_at_error(curve, error)
+    if w == w:
+        return w, False
+    front = [curve[i] for i in pareto_front(curve)]
+    if len(front) < 2:
+        return math.nan, True
+    (w0, e0), (w1, e1) = (front[-2:] if error < front[-1][1] else front[:2])
+    slope = math.log(w1 / w0) / math.log(e1 / e0)
+    return float(w1 * math.exp(slope * math.log(error / e1))), True
+
+
 def speedup(flot: list[tuple[float, float]], claw: list[tuple[float, float]]) -> list[float]:
     """PyClaw's wall time / flotsim's at equal error, at each PyClaw point whose error lies
     on flotsim's curve and at each flotsim point on PyClaw's."""
@@ -516,23 +531,32 @@ def report(rows: list[Row], log, clock: str = "wall_s") -> None:
                 best = (name, med)
             cand = tuple(getattr(rs[0], k) for k in ("scheme", "riemann", "courant", "limiter"))
             if cand in CANDIDATES or "thr" in name or rs[0].limiter != "minmod":
-                table.setdefault(name, {})[measure] = med
+                # at the errors of PyClaw's two finest runs (the resolved regime)
+                at = []
+                for r in sorted(cs["PyClaw"], key=lambda r: r.cell)[:2]:
+                    f, extra = wall_at_error_extrapolated(
+                        [(getattr(q, clock), q.error) for q in rs], r.error)
+                    at.append(f"{getattr(r, clock) / f:5.1f}x{'*' if extra else ' '} "
+                              f"@{r.cell:g} m")
+                    table.setdefault(name, {})[f"{measure} @{r.cell:g}"] = (
+                        getattr(r, clock) / f, extra)
                 log(f"     {name:24s} {med:6.1f}x [{min(sp):.1f}-{max(sp):.1f}] "
-                    f"({len(sp)} pts)")
+                    f"({len(sp)} pts); at PyClaw's finest errors: " + ", ".join(at))
         if best:
-            log(f"     best: {best[0]} {best[1]:.1f}x")
-            table.setdefault("best (" + what + ")", {})[measure] = best[1]
+            log(f"     best (median): {best[0]} {best[1]:.1f}x")
     log(f"\nflotsim-only fronts ({what} time): measures on which each combination has a "
         "point, and its points on them")
     for n, k in sorted(on_front.items(), key=lambda kv: (-kv[1], -points_on_front[kv[0]])):
         log(f"   {n:24s} {k} of {len(measures)} measures, {points_on_front[n]} points")
     if table:
-        ms = [m for m in measures if any(m in v for v in table.values())]
-        log(f"\nspeed-up over PyClaw at equal error ({what} time, median):")
-        log(f"   {'':24s} " + " ".join(f"{m:>9s}" for m in ms))
+        ms = list(dict.fromkeys(k for v in table.values() for k in v))
+        log(f"\nspeed-up over PyClaw ({what} time / flotsim's at PyClaw's error, PyClaw's "
+            "two finest runs; * extrapolated beyond flotsim's finest run):")
+        log(f"   {'':22s} " + " ".join(f"{m:>15s}" for m in ms))
         for n, v in table.items():
-            log(f"   {n:24s} " + " ".join(
-                f"{v[m]:8.1f}x" if m in v else f"{'-':>9s}" for m in ms))
+            log(f"   {n:22s} " + " ".join(
+                f"{v[m][0]:14.1f}{'*' if v[m][1] else 'x'}" if m in v else f"{'-':>15s}"
+                for m in ms))
 
 
 def plot(rows: list[Row], out: Path) -> list[Path]:
