@@ -91,8 +91,8 @@ QUICK_COMBOS = (("unsplit", "hllc", 0.5, "minmod"), ("ctu", "hllc", 0.9, "minmod
                 ("split", "roe", 0.9, "minmod"))
 #: the current default, then the candidates the README weighs
 CANDIDATES = tuple((s, r, c, "minmod") for s, r, c in (
-    ("unsplit", "hllc", 0.5), ("ctu", "hllc", 0.9), ("ctu", "roe", 0.9), ("split", "hllc", 0.9),
-    ("split", "roe", 0.9)))
+    ("unsplit", "hllc", 0.5), ("unsplit", "roe", 0.5), ("ctu", "hllc", 0.9), ("ctu", "roe", 0.9),
+    ("split", "hllc", 0.9), ("split", "roe", 0.9)))
 PYCLAW = ("pyclaw", "roe", 0.9, "mc")
 FIELDS = ("problem", "measure", "code", "scheme", "riemann", "courant", "limiter", "threads",
           "cell",
