@@ -314,11 +314,22 @@ class Simulation:
             self.stats.simulated_time = model.time
             if bar is not None:
                 bar.close()
-            for out in [*self.outputs, *self.observers]:
-                out.close()
+            self._close_outputs()
             if self.governor is not None:
                 self.governor.close()
         return self.stats
+
+    def _close_outputs(self) -> None:
+        """Close every output and observer (the series write the rows they still hold in
+        memory), each even if one before it fails; the first failure is raised."""
+        error: BaseException | None = None
+        for out in [*self.outputs, *self.observers]:
+            try:
+                out.close()
+            except BaseException as exc:  # noqa: BLE001 - raised below, after the others
+                error = error or exc
+        if error is not None:
+            raise error
 
     def _checkpoint(self) -> None:
         self.stats.wall_seconds = _time.perf_counter() - self._start
