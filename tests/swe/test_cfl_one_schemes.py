@@ -29,12 +29,13 @@ RADII = np.linspace(1.0, 95.0, 300)
 SCHEMES = ("ctu", "split")
 
 
-def _radial(scheme: str, cfl: float, dx: float = 2.0):
+def _radial(scheme: str, cfl: float, dx: float = 2.0, riemann: str = "roe"):
     """Circular dam break (r = 50 m, 10 m into 1 m, 200 m box) to t = 2 s; returns the model
     and the highest level and lowest depth over the run (m)."""
     grid = Grid(-100.0, 100.0, -100.0, 100.0, dx)
     xx, yy = grid.centres()
-    model = ShallowWaterModel(grid, np.zeros((grid.ny, grid.nx)), SWEParameters(scheme=scheme))
+    model = ShallowWaterModel(grid, np.zeros((grid.ny, grid.nx)),
+                              SWEParameters(scheme=scheme, riemann=riemann))
     model.set_state(np.where(np.hypot(xx, yy) <= 50.0, 10.0, 1.0))
     extremes = [10.0, 1.0]
 
@@ -76,12 +77,15 @@ def test_sweep_order_alternates_and_1d_has_one_sweep():
 
 def test_stable_at_cfl_09_without_overshoot():
     """At Courant number 0.9 the CTU and split steps neither overshoot the initial 10 m
-    column nor make negative depths; the unsplit step overshoots at the same Courant
-    number."""
+    column nor make negative depths, with either solver; the unsplit step with HLLC (the
+    solver its limit of about 0.5 was found with) overshoots at the same Courant number.
+    (With Roe's flux it does not overshoot in this short run, which shows no more than that:
+    its default stays 0.5.)"""
     for scheme in SCHEMES:
-        _, peak, low = _radial(scheme, 0.9)
-        assert peak <= 10.0 + 1e-9 and low >= 0.0, scheme
-    _, peak_unsplit, _ = _radial("unsplit", 0.9)
+        for riemann in ("roe", "hllc"):
+            _, peak, low = _radial(scheme, 0.9, riemann=riemann)
+            assert peak <= 10.0 + 1e-9 and low >= 0.0, (scheme, riemann)
+    _, peak_unsplit, _ = _radial("unsplit", 0.9, riemann="hllc")
     assert peak_unsplit > 10.1
 
 
@@ -110,10 +114,13 @@ def test_small_grid_orientation_error(scheme):
         assert orientation < 0.5 * float(np.mean(np.abs(axis_u - diag_u)))
 
 
-@pytest.mark.parametrize("scheme", SCHEMES)
-def test_diagonal_error_within_10_percent_of_axis_error(scheme):
+@pytest.mark.parametrize(("scheme", "riemann"),
+                         [("ctu", "hllc"), ("split", "hllc"), ("split", "roe")])
+def test_diagonal_error_within_10_percent_of_axis_error(scheme, riemann):
     """Against the 1D radial reference (the shared data set; skipped without it), 1 m cells,
-    Courant number 0.9: the diagonal L1 stage error within 10 % of the axis error."""
+    Courant number 0.9: the diagonal L1 stage error within 10 % of the axis error.  (With
+    Roe's flux the CTU step's diagonal error is 1.30 times its smaller axis error: README,
+    "Riemann solvers".)"""
     data = default_data_dir()
     path = data / "radial_dam_break_reference" / "wet_t2.csv" if data else None
     if path is None or not path.is_file():
@@ -122,7 +129,7 @@ def test_diagonal_error_within_10_percent_of_axis_error(scheme):
     r = ref.iloc[:, 0].to_numpy()
     order = np.argsort(r, kind="stable")
     stage = np.interp(RADII, r[order], ref.iloc[:, 1].to_numpy()[order])
-    model, _, _ = _radial(scheme, 0.9, dx=1.0)
+    model, _, _ = _radial(scheme, 0.9, dx=1.0, riemann=riemann)
     axis, diag = _rays(model)
     e_axis = float(np.mean(np.abs(axis - stage)))
     e_diag = float(np.mean(np.abs(diag - stage)))

@@ -81,7 +81,9 @@ class PhysicsSection(_Strict):
     gravity: PositiveFloat = 9.81
     manning: NonNegativeFloat = 0.0
     limiter: Literal["minmod", "vanleer", "van_leer", "mc", "superbee", "none"] = "minmod"
-    riemann: Literal["hll", "hllc", "roe"] = "hllc"
+    #: the Riemann solver: ``roe`` (Roe's flux, HLLC's where Roe's is not safe), ``hllc``
+    #: or ``hll``; roe was chosen by work-precision (README, "The default 2D scheme")
+    riemann: Literal["hll", "hllc", "roe"] = "roe"
     #: the 2D step: ``unsplit`` (one 2D predicted state), ``split`` (alternating x / y
     #: sweeps) or ``ctu`` (corner transport upwind); see flotsim.swe.model.SWEParameters
     scheme: Literal["unsplit", "split", "ctu"] = "unsplit"

@@ -78,7 +78,9 @@ class SWEParameters:
         Slope limiter: ``minmod`` (default), ``vanleer``, ``mc``, ``superbee`` or ``none``
         (first order).
     riemann : str
-        ``hll`` or ``hllc`` (HLL with the tangential momentum upwinded by the contact wave).
+        ``roe`` (the default: Roe's flux, HLLC's where Roe's is not safe; chosen by
+        work-precision, see the README's "The default 2D scheme"), ``hllc`` (HLL with the
+        tangential momentum upwinded by the contact wave) or ``hll``.
     eddy_viscosity : float
         Constant turbulent eddy viscosity (m^2/s) of the term ``S_v``; 0 to omit it.
     scheme : str
@@ -98,7 +100,7 @@ class SWEParameters:
     gravity: float = 9.81
     manning: float | np.ndarray = 0.0
     limiter: str = "minmod"
-    riemann: str = "hllc"
+    riemann: str = "roe"
     eddy_viscosity: float = 0.0
     scheme: str = "unsplit"
     water_density: float = 1000.0
