@@ -156,8 +156,41 @@ class PartClock:
         return call
 
 
+class MinuteReport:
+    """An observer that prints, at every simulated minute, the wall time so far, the rate and
+    the parts' shares so far (so a long run shows how its cost grows as the town floods)."""
+
+    def __init__(self, clock: PartClock, cells: int) -> None:
+        self.clock = clock
+        self.cells = cells
+        self.next = 60.0
+        self.steps = 0
+        self.start = time.perf_counter()
+
+    def after_step(self, model) -> None:
+        self.steps += 1
+        if model.time + 1e-9 < self.next:
+            return
+        self.next += 60.0
+        wall = time.perf_counter() - self.start
+        phases = dict(getattr(model, "phase_seconds", {}))
+        output = sum(self.clock.seconds.values())
+        flow = phases.pop("flow", wall - output)
+        dem = phases.pop("dem", 0.0)
+        parts = {"flow": flow, "coupling": sum(phases.values()), "DEM": dem, "output": output}
+        wet = float(np.mean(model.flow.depth > model.flow.parameters.dry_depth))
+        moving = int(np.count_nonzero(np.hypot(model.bodies.u, model.bodies.v) > 0.0))
+        print(f"  t = {model.time / 60.0:4.1f} min: wall {wall:7.1f} s, {self.steps:,} steps, "
+              f"{self.cells * self.steps / wall / 1e6:.1f} M cell updates/s, "
+              + ", ".join(f"{k} {100 * v / wall:.1f} %" for k, v in parts.items())
+              + f"; {100 * wet:.1f} % wet, {moving:,} bodies moving", flush=True)
+
+    def close(self) -> None:
+        pass
+
+
 def run_site(cells: float, cell: float, bodies: int, minutes: float, series_interval: float,
-             out: Path) -> dict:
+             out: Path, report: bool = False) -> dict:
     """Set up and run the site into ``out``; the figures of the run."""
     from flotsim.case.build import build_model
     from flotsim.case.load import from_dict
@@ -174,6 +207,8 @@ def run_site(cells: float, cell: float, bodies: int, minutes: float, series_inte
     for o in outputs + observers:
         clock.wrap(o, Path(o.path).name if hasattr(o, "path") else type(o).__name__)
     setup = time.perf_counter() - t0
+    if report:
+        observers = [*observers, MinuteReport(clock, model.flow.grid.cells)]
     sim = Simulation(model, case.spec.time.end, case.spec.time.cfl, outputs,
                      cells=model.flow.grid.cells, progress=False, observers=observers)
     t0 = time.perf_counter()
@@ -256,7 +291,7 @@ def main() -> None:
         if out.exists() and any(out.iterdir()):
             sys.exit(f"error: --out: {out} is not empty")
         fig = run_site(args.cells, args.cell, args.bodies, args.minutes,
-                       args.series_interval, out)
+                       args.series_interval, out, report=True)
     report(fig, args.minutes)
 
 

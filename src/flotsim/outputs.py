@@ -198,7 +198,7 @@ class FieldOutput:
         self._writer = FieldWriter(path, grid.x, None if self._1d else grid.y,
                                    bed=self._squeeze(flow.bed), attrs=attrs,
                                    bodies=bodies or None, body_static=static,
-                                   grid_mapping=mapping)
+                                   grid_mapping=mapping, background=True)
 
     def _squeeze(self, a: np.ndarray) -> np.ndarray:
         return a[0] if self._1d else a

@@ -162,3 +162,55 @@ def test_bad_writes_are_rejected(tmp_path):
             w.write(2.0, **_state(0), bodies={"x": np.zeros(3)})
     with pytest.raises(ValueError, match="bed has shape"):
         FieldWriter(tmp_path / "g.nc", X, Y, bed=np.zeros(NX))
+
+
+def _writer(path, background: bool) -> FieldWriter:
+    return FieldWriter(path, X, Y, bed=BED, attrs={"title": "test run"}, bodies=NAMES,
+                       body_static={"shape": ["cylinder", "box"]}, background=background)
+
+
+def test_background_writer_writes_the_same_file(tmp_path):
+    """Records written by the writer's own thread hold what the synchronous writer writes,
+    although the caller overwrites its arrays as soon as ``write`` returns."""
+    files = {}
+    for background in (False, True):
+        path = tmp_path / f"fields-{background}.nc"
+        w = _writer(path, background)
+        for k in range(3):
+            state = _state(k)
+            w.write(TIMES[k], **state, bodies=_bodies(k))
+            for a in state.values():
+                a[...] = np.nan  # the next step's values, while the record is written
+        assert w.n_records == 3
+        w.close()
+        w.close()  # idempotent
+        with xr.open_dataset(path) as ds:
+            files[background] = ds.load()
+    xr.testing.assert_identical(files[False], files[True])
+    np.testing.assert_array_equal(files[True]["depth"].values[2], _state(2)["depth"])
+
+
+def test_background_write_error_is_raised_by_the_next_call_and_the_file_closes(tmp_path):
+    """A failed record (the disk, say) stops the run at the next write, checkpoint or close,
+    as an OSError, and the file still closes with the records before it readable."""
+    path = tmp_path / "fields.nc"
+    w = _writer(path, True)
+    w.write(0.0, **_state(0), bodies=_bodies(0))
+    real = w._put
+
+    def fail(*args):
+        raise OSError(28, "No space left on device (test)")
+
+    w._put = fail
+    w.write(0.25, **_state(1), bodies=_bodies(1))  # returns; the thread fails
+    with pytest.raises(OSError, match="No space left"):
+        w.checkpoint_state()
+    w._put = real
+    w.write(0.6, **_state(2), bodies=_bodies(2))
+    w._put = fail
+    w.write(0.9, **_state(1), bodies=_bodies(1))
+    with pytest.raises(OSError, match="No space left"):
+        w.close()
+    assert not w._ds.isopen()
+    with xr.open_dataset(path) as ds:
+        np.testing.assert_array_equal(ds["time"].values, [0.0, 0.6])

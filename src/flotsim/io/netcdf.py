@@ -3,7 +3,10 @@
 :class:`FieldWriter` creates ``fields.nc`` with an unlimited ``time`` dimension and appends
 one record per :meth:`FieldWriter.write`, synchronising the file to disk after each, so a run
 that stops early (blow-up, Ctrl-C, killed process) leaves a file that ``xarray.open_dataset``
-reads with every record written so far.
+reads with every record written so far.  With ``background=True`` (what a run uses) a record
+is compressed and written by a thread of its own while the run goes on; the next write, a
+checkpoint, :meth:`FieldWriter.sync` and :meth:`FieldWriter.close` wait for it first, so at
+most one record is in flight and nothing else touches the file meanwhile.
 
 Layout (2D run; a 1D run drops ``y``):
 
@@ -34,6 +37,7 @@ import os
 import resource
 import shutil
 from collections.abc import Mapping, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -125,6 +129,11 @@ class FieldWriter:
         CF grid-mapping attributes of the case's CRS
         (:func:`flotsim.io.gis.grid_mapping_attrs`): written as the variable ``crs`` that
         every gridded variable names in its ``grid_mapping`` attribute.
+    background : bool, default False
+        Compress and write each record in a thread of its own (the arrays are copied
+        first), overlapping the caller's next steps; a write error is raised by the next
+        call that waits for it (:meth:`write`, :meth:`sync`, :meth:`checkpoint_state`,
+        :meth:`close`).
 
     Examples
     --------
@@ -144,8 +153,12 @@ class FieldWriter:
         body_static: Mapping[str, np.ndarray] | None = None,
         complevel: int = 1,
         grid_mapping: Mapping[str, Any] | None = None,
+        background: bool = False,
     ):
         self.path = Path(path)
+        self._pool = (ThreadPoolExecutor(max_workers=1, thread_name_prefix="fields.nc")
+                      if background else None)
+        self._pending: Future | None = None
         self._x = np.asarray(x, dtype=np.float64)
         self._y = None if y is None else np.asarray(y, dtype=np.float64)
         self._shape = (self._x.size,) if self._y is None else (self._y.size, self._x.size)
@@ -192,6 +205,7 @@ class FieldWriter:
 
     def checkpoint_state(self) -> dict:
         """Records written so far (the file is synchronised to disk first)."""
+        self._wait()
         self._ds.sync()
         return {"n_records": self.n_records, "last_time": float(self._last_time)}
 
@@ -290,7 +304,14 @@ class FieldWriter:
     @property
     def n_records(self) -> int:
         """Number of times written so far."""
+        self._wait()
         return len(self._ds.dimensions["time"])
+
+    def _wait(self) -> None:
+        """Wait for the record in flight (``background``); raise its write error."""
+        pending, self._pending = self._pending, None
+        if pending is not None:
+            pending.result()
 
     def write(
         self,
@@ -322,8 +343,22 @@ class FieldWriter:
         for name, arr in arrays.items():
             if arr.shape != self._shape:
                 raise ValueError(f"{name} has shape {arr.shape}, expected {self._shape}")
-        n = self.n_records
+        if bodies and self._bodies is None:
+            raise ValueError("body states given but the writer was created without bodies")
+        if self._pool is not None:  # the caller's arrays change while the thread writes
+            arrays = {k: a.copy() for k, a in arrays.items()}
+            bodies = {k: np.array(b) for k, b in bodies.items()} if bodies else bodies
+        n = self.n_records  # waits for the record before
         self._ensure_room(sum(a.nbytes for a in arrays.values()))
+        if self._pool is None:
+            self._put(n, t, arrays, bodies)
+        else:
+            self._pending = self._pool.submit(self._put, n, t, arrays, bodies)
+        self._last_time = t
+
+    def _put(self, n: int, t: float, arrays: Mapping[str, np.ndarray],
+             bodies: Mapping[str, np.ndarray] | None) -> None:
+        """Write record ``n`` (time ``t``) and synchronise the file."""
         try:
             for name, arr in arrays.items():
                 self._ds[name][n, ...] = arr
@@ -333,7 +368,6 @@ class FieldWriter:
             self._ds.sync()
         except RuntimeError as exc:  # HDF5 write errors (full disk, lost folder)
             raise OSError(f"{self.path}: {exc}") from None
-        self._last_time = t
 
     def _ensure_room(self, nbytes: int) -> None:
         """Refuse a record that may not fit on the disk (or under the file-size limit).
@@ -370,15 +404,27 @@ class FieldWriter:
 
     def sync(self) -> None:
         """Flush everything written so far to disk."""
+        self._wait()
         self._ds.sync()
 
     def close(self) -> None:
-        """Close the file (idempotent)."""
+        """Close the file (idempotent), after the record in flight; its write error, if
+        any, is raised once the file is closed."""
+        error: BaseException | None = None
+        try:
+            self._wait()
+        except BaseException as exc:  # noqa: BLE001 - raised below, after closing
+            error = exc
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
         if self._ds.isopen():
             try:
                 self._ds.close()
             except RuntimeError as exc:  # HDF5 cannot flush (full disk, lost folder)
                 raise OSError(f"{self.path}: {exc}") from None
+        if error is not None:
+            raise error
 
     def __enter__(self) -> FieldWriter:
         return self
