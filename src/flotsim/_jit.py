@@ -120,7 +120,7 @@ def serial_twin(dispatcher, name: str):
     """The kernel of ``dispatcher`` compiled without ``parallel``, under the name ``name``.
 
     A renamed copy of the Python function, so the two compiled versions have separate cache
-    entries; fast-math flags and error model are kept.
+    entries; fast-math flags, error model and ``nogil`` are kept.
     """
     f = dispatcher.py_func
     twin = types.FunctionType(f.__code__.replace(co_name=name, co_qualname=name), f.__globals__,
@@ -128,7 +128,8 @@ def serial_twin(dispatcher, name: str):
     twin.__doc__ = f.__doc__
     opts = dispatcher.targetoptions
     return njit(cache=True, fastmath=opts.get("fastmath", False),
-                error_model=opts.get("error_model", "python"))(twin)
+                error_model=opts.get("error_model", "python"),
+                nogil=opts.get("nogil", False))(twin)
 
 
 _configure_cache()

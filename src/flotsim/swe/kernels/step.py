@@ -412,7 +412,8 @@ def _step(state, num, friction, work, maxima, variant, loop):
         _block(variant, b, rows_per_block, state, num, friction, work, maxima)
 
 
-_PARALLEL = {"cache": True, "parallel": True, "fastmath": FAST, "error_model": "numpy"}
+_PARALLEL = {"cache": True, "parallel": True, "fastmath": FAST, "error_model": "numpy",
+             "nogil": True}  # a writer thread (fields.nc) runs while the step does
 
 
 @njit(**_PARALLEL)
