@@ -71,6 +71,7 @@ from pathlib import Path
 
 import numpy as np
 from _extras import missing, require_extra  # this script's folder is on sys.path
+from bench_time_to_solution import pyclaw_controller
 
 G = 9.81
 END = 2.0  # s, radial and Stoker
@@ -298,15 +299,7 @@ def run_pyclaw(problem: str, cell: float, angle: float, repeats: int):
                       else stoker_depth(xc, yc, h_cell, angle))
         state.q[1] = 0.0
         state.q[2] = 0.0
-        claw = pyclaw.Controller()
-        claw.tfinal = END
-        claw.solution = pyclaw.Solution(state, domain)
-        claw.solver = solver
-        claw.output_format = None
-        claw.keep_copy = False
-        claw.num_output_times = 1
-        claw.verbosity = 0
-        return claw
+        return pyclaw_controller(pyclaw, state, domain, solver, END, keep_copy=False)
 
     def once():
         _pause()
