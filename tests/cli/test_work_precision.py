@@ -79,8 +79,9 @@ def test_default_scheme_converges_on_the_rotated_stoker_problem(wp):
 
 
 def test_default_scheme_converges_on_the_radial_problem(wp):
-    path = default_data_dir() / "radial_dam_break_reference" / "wet_t2.csv"
-    if not path.is_file():
+    data = default_data_dir()
+    path = data / "radial_dam_break_reference" / "wet_t2.csv" if data else None
+    if path is None or not path.is_file():
         pytest.skip(f"radial dam-break reference not found at {path}")
     coarse, fine = _errors(wp, "radial")
     for measure in ("axis", "diagonal"):
