@@ -63,6 +63,21 @@ def run_flotsim(n: int, end: float, spec: str) -> tuple[int, float]:
     return m.steps, time.perf_counter() - start
 
 
+def pyclaw_solver(pyclaw, riemann):
+    """PyClaw's 2D solver of the comparisons: unsplit with transverse corrections
+    (``transverse_waves = 2``), Roe with entropy fix, MC limiter, Courant number 0.9
+    (``cfl_max`` 1.0), walls on every side."""
+    solver = pyclaw.ClawSolver2D(riemann.shallow_roe_with_efix_2D)
+    solver.limiters = pyclaw.limiters.tvd.MC
+    solver.dimensional_split = False
+    solver.transverse_waves = 2
+    solver.cfl_desired = 0.9
+    solver.cfl_max = 1.0
+    solver.bc_lower = [pyclaw.BC.wall, pyclaw.BC.wall]
+    solver.bc_upper = [pyclaw.BC.wall, pyclaw.BC.wall]
+    return solver
+
+
 def pyclaw_controller(pyclaw, state, domain, solver, end: float, keep_copy: bool):
     """A quiet PyClaw controller that runs ``solver`` on ``state`` to ``end`` in one output
     interval, writing no files (``keep_copy``: keep the final frame in memory)."""
@@ -88,14 +103,7 @@ def run_pyclaw(n: int, end: float) -> tuple[int, float] | str:
                 "its Fortran solvers with gfortran)")
 
     def controller():
-        solver = pyclaw.ClawSolver2D(riemann.shallow_roe_with_efix_2D)
-        solver.limiters = pyclaw.limiters.tvd.MC
-        solver.dimensional_split = False
-        solver.transverse_waves = 2
-        solver.cfl_desired = 0.9
-        solver.cfl_max = 1.0
-        solver.bc_lower = [pyclaw.BC.wall, pyclaw.BC.wall]
-        solver.bc_upper = [pyclaw.BC.wall, pyclaw.BC.wall]
+        solver = pyclaw_solver(pyclaw, riemann)
         x = pyclaw.Dimension(0.0, SIDE, n, name="x")
         y = pyclaw.Dimension(0.0, SIDE, n, name="y")
         domain = pyclaw.Domain([x, y])

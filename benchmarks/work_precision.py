@@ -23,9 +23,10 @@ Error against wall time, one curve per combination across resolutions, for:
 - ``seaside`` (``--seaside``; needs the gis extra, and about 20-30 minutes on two cores):
   the Seaside case of ``flotsim validate`` on 20, 15 and 10 cm cells, NRMSE of depth
   (``seaside_depth``) and of h u^2 (``seaside_hu2``) at B1, B4, B6 and B9 over 20-40 s (mean
-  of the four gauges) against ONE 5 cm run: that of the current default (unsplit, HLLC,
-  Courant number 0.5); the sensitivity to that choice is shown by the same errors against the
-  5 cm run of CTU + HLLC at 0.9 (measures ``*_refctu``).  flotsim only: no PyClaw set-up of
+  of the four gauges) against ONE 5 cm run: that of the former default (unsplit, HLLC,
+  Courant number 0.5; Roe is the default since this sweep); the sensitivity to that choice
+  is shown by the same errors against the 5 cm run of CTU + HLLC at 0.9 (measures
+  ``*_refctu``).  flotsim only: no PyClaw set-up of
   the wet/dry Seaside basin exists here.
 
 Combinations: ``scheme`` unsplit / split / ctu x ``riemann`` hllc / roe x Courant number
@@ -71,7 +72,7 @@ from pathlib import Path
 
 import numpy as np
 from _extras import missing, require_extra  # this script's folder is on sys.path
-from bench_time_to_solution import pyclaw_controller
+from bench_time_to_solution import pyclaw_controller, pyclaw_solver
 
 G = 9.81
 END = 2.0  # s, radial and Stoker
@@ -90,7 +91,8 @@ COURANTS = {"unsplit": (0.4, 0.5), "split": (0.5, 0.7, 0.9), "ctu": (0.5, 0.7, 0
 RIEMANNS = ("hllc", "roe")
 QUICK_COMBOS = (("unsplit", "hllc", 0.5, "minmod"), ("ctu", "hllc", 0.9, "minmod"),
                 ("split", "roe", 0.9, "minmod"))
-#: the current default, then the candidates the README weighs
+#: the former default (HLLC), then the candidates the README weighs (unsplit + Roe, the
+#: default since 2026-12-24, second)
 CANDIDATES = tuple((s, r, c, "minmod") for s, r, c in (
     ("unsplit", "hllc", 0.5), ("unsplit", "roe", 0.5), ("ctu", "hllc", 0.9), ("ctu", "roe", 0.9),
     ("split", "hllc", 0.9), ("split", "roe", 0.9)))
@@ -282,14 +284,7 @@ def run_pyclaw(problem: str, cell: float, angle: float, repeats: int):
     n = int(round(2 * half / cell))
 
     def controller(n_cells: int, h_cell: float):
-        solver = pyclaw.ClawSolver2D(riemann.shallow_roe_with_efix_2D)
-        solver.limiters = pyclaw.limiters.tvd.MC
-        solver.dimensional_split = False
-        solver.transverse_waves = 2
-        solver.cfl_desired = 0.9
-        solver.cfl_max = 1.0
-        solver.bc_lower = [pyclaw.BC.wall, pyclaw.BC.wall]
-        solver.bc_upper = [pyclaw.BC.wall, pyclaw.BC.wall]
+        solver = pyclaw_solver(pyclaw, riemann)
         domain = pyclaw.Domain([pyclaw.Dimension(-half, half, n_cells, name="x"),
                                 pyclaw.Dimension(-half, half, n_cells, name="y")])
         state = pyclaw.State(domain, 3)
