@@ -186,6 +186,7 @@ def test_background_writer_writes_the_same_file(tmp_path):
         w.close()  # idempotent
         with xr.open_dataset(path) as ds:
             files[background] = ds.load()
+            del files[background].attrs["history"]  # the time of creation, to the second
     xr.testing.assert_identical(files[False], files[True])
     np.testing.assert_array_equal(files[True]["depth"].values[2], _state(2)["depth"])
 

@@ -253,6 +253,17 @@ def _fluid_face_loop(n, states, g, nu, riemann, roe, out):
         f5[k] = zf
 
 
+@njit(**INLINE)
+def _no_flux(F, i):
+    """``F[.][i] = 0``: the face of two non-fluid cells (:func:`_face`'s last case)."""
+    F[0][i] = 0.0
+    F[1][i] = 0.0
+    F[2][i] = 0.0
+    F[3][i] = 0.0
+    F[4][i] = 0.0
+    F[5][i] = 0.0
+
+
 @njit(**HOT)
 def _fix_x_face(j, i, P, state, num, F, wall_x):
     """:func:`_x_face` again for x face ``i`` of row ``j`` if it touches a non-fluid cell
@@ -302,7 +313,15 @@ def x_faces(j, i_lo, i_hi, P, state, num, special, F, work):
         for i in range(i_lo, i_hi + 1):
             # the test of _fix_x_face, here: a call per face of the row cost more than the
             # row's fluid faces themselves
-            if kind[j, i - 1] != FLUID or kind[j, i] != FLUID:
+            ka = kind[j, i - 1]
+            kb = kind[j, i]
+            if ka != FLUID and kb != FLUID:
+                # no fluid on either side (inside a structure): what _face gives, no flux
+                _no_flux(F, i)
+                if ka == SOLID or kb == SOLID:
+                    wall_x[j, i] = 0.0
+                outflow += 0.0  # as the general face adds its zero (-0.0 + 0.0 is 0.0)
+            elif ka != FLUID or kb != FLUID:
                 outflow += _fix_x_face(j, i, P, state, num, F, wall_x)
     else:
         # without structures only the faces at the ghost columns touch non-fluid cells
@@ -341,7 +360,15 @@ def y_faces(j, i_lo, i_hi, Ps, Pn, state, num, special, F, work, write_wall):
     outflow = 0.0
     if special:
         for i in range(i_lo, i_hi + 1):
-            if kind[j - 1, i] != FLUID or kind[j, i] != FLUID:
+            ka = kind[j - 1, i]
+            kb = kind[j, i]
+            if ka != FLUID and kb != FLUID:
+                # no fluid on either side (inside a structure): what _face gives, no flux
+                _no_flux(F, i)
+                if write_wall and (ka == SOLID or kb == SOLID):
+                    wall_y[j, i] = 0.0
+                outflow += 0.0  # as the general face adds its zero (-0.0 + 0.0 is 0.0)
+            elif ka != FLUID or kb != FLUID:
                 g0, g1, g2, es, en, zf, fw, osign = _y_face(j, i, Ps, Pn, state, num)
                 F[0][i] = g0
                 F[1][i] = g1
