@@ -156,6 +156,16 @@ class PartClock:
         return call
 
 
+def part_seconds(model, clock: PartClock, wall: float) -> tuple[dict, dict]:
+    """Wall seconds so far of the run's parts (flow, coupling, DEM, output), from the coupled
+    model's clock of its phases and ``clock``'s of the outputs, and the coupling's phases."""
+    phases = dict(getattr(model, "phase_seconds", {}))
+    output = sum(clock.seconds.values())
+    flow = phases.pop("flow", wall - output)
+    dem = phases.pop("dem", 0.0)
+    return {"flow": flow, "coupling": sum(phases.values()), "DEM": dem, "output": output}, phases
+
+
 class MinuteReport:
     """An observer that prints, at every simulated minute, the wall time so far, the rate and
     the parts' shares so far (so a long run shows how its cost grows as the town floods)."""
@@ -173,11 +183,7 @@ class MinuteReport:
             return
         self.next += 60.0
         wall = time.perf_counter() - self.start
-        phases = dict(getattr(model, "phase_seconds", {}))
-        output = sum(self.clock.seconds.values())
-        flow = phases.pop("flow", wall - output)
-        dem = phases.pop("dem", 0.0)
-        parts = {"flow": flow, "coupling": sum(phases.values()), "DEM": dem, "output": output}
+        parts, _ = part_seconds(model, self.clock, wall)
         wet = float(np.mean(model.flow.depth > model.flow.parameters.dry_depth))
         moving = int(np.count_nonzero(np.hypot(model.bodies.u, model.bodies.v) > 0.0))
         print(f"  t = {model.time / 60.0:4.1f} min: wall {wall:7.1f} s, {self.steps:,} steps, "
@@ -214,18 +220,13 @@ def run_site(cells: float, cell: float, bodies: int, minutes: float, series_inte
     t0 = time.perf_counter()
     stats = sim.run()
     wall = time.perf_counter() - t0
-    phases = dict(getattr(model, "phase_seconds", {}))
-    output = sum(clock.seconds.values())
-    flow = phases.pop("flow", wall - output)
-    dem = phases.pop("dem", 0.0)
-    coupling = sum(phases.values())
+    parts, phases = part_seconds(model, clock, wall)
     flow_grid = model.flow
     return {"side": flow_grid.grid.x1 - flow_grid.grid.x0, "cells": flow_grid.grid.cells,
             "bodies": len(model.body_names), "structures": len(case.spec.structures),
             "setup_s": setup, "steps": stats.steps, "wall_s": wall,
             "rate": flow_grid.grid.cells * stats.steps / wall,
-            "parts": {"flow": flow, "coupling": coupling, "DEM": dem, "output": output,
-                      "rest": wall - flow - coupling - dem - output},
+            "parts": {**parts, "rest": wall - sum(parts.values())},
             "outputs": dict(clock.seconds), "coupling_phases": phases,
             "wet_share": float(np.mean(flow_grid.depth > flow_grid.parameters.dry_depth)),
             "active_bodies": int(np.count_nonzero(model.bodies.active)),

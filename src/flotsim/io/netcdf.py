@@ -389,9 +389,7 @@ class FieldWriter:
                           str(self.path))
 
     def _write_bodies(self, index: int, bodies: Mapping[str, np.ndarray]) -> None:
-        if self._bodies is None:
-            raise ValueError("body states given but the writer was created without bodies")
-        n = len(self._bodies)
+        n = len(self._bodies)  # write() refused body states without bodies
         for key, values in bodies.items():
             arr = np.asarray(values, dtype=np.float64)
             if arr.shape != (n,):
