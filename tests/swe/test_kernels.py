@@ -141,7 +141,7 @@ def test_every_kernel_compiles_with_its_bundles_and_row_kernels_give_the_step():
         kernels.x_faces(j, 1, nx2 - 1, pred[j], old_state, num, True, xf, r_work)
         # the update writes row j only; rows j-1..j+1 of the old state were used above
         kernels.update_row(j, 1, nx2 - 2, r_state, num, friction, xf, south, north, speed,
-                           kernels.no_maxima())
+                           np.zeros(nx2), kernels.no_maxima())
         south, north = north, south
     np.testing.assert_allclose(r_state.eta, state.eta, rtol=0, atol=1e-12)
     np.testing.assert_allclose(r_state.qx, state.qx, rtol=0, atol=1e-12)

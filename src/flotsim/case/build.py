@@ -264,8 +264,26 @@ def build_gauges(case: Case, grid: Grid) -> GaugeSet:
                     np.array(cols, dtype=int), np.array(xs, float), np.array(ys, float))
 
 
-def build_flow_model(case: Case) -> ShallowWaterModel:
-    """The shallow-water model of a case, with its initial state set."""
+@dataclass(frozen=True)
+class FlowParts:
+    """What a case's flow model is made of: its grid, bed (m), parameters, side conditions,
+    structures, boundary segments and initial level (m) and velocities (m/s), each (ny, nx).
+    One process builds the model from them (:func:`build_flow_model`); under MPI each rank
+    builds the window of its block from them (:mod:`flotsim.parallel`)."""
+
+    grid: Grid
+    bed: np.ndarray
+    parameters: SWEParameters
+    boundaries: dict[str, Boundary]
+    structures: list[Structure]
+    segments: list[BoundarySegment]
+    level: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+
+
+def build_flow_parts(case: Case) -> FlowParts:
+    """The :class:`FlowParts` of a case."""
     grid = build_grid(case)
     bed = build_bed(case, grid)
     p = case.spec.physics
@@ -273,16 +291,30 @@ def build_flow_model(case: Case) -> ShallowWaterModel:
                            limiter=p.limiter, scheme=p.scheme,
                            riemann=p.riemann, eddy_viscosity=p.eddy_viscosity,
                            water_density=p.water_density, dry_depth=p.dry_depth)
-    structures = build_structures(case)
-    model = ShallowWaterModel(grid, bed, params, build_boundaries(case), structures,
-                              build_segments(case, grid))
-    for k, s in enumerate(structures):
-        if not (model.labels == k + 1).any():
+    level, u, v = build_initial_state(case, grid, bed)
+    return FlowParts(grid, bed, params, build_boundaries(case), build_structures(case),
+                     build_segments(case, grid), level, u, v)
+
+
+def check_structures_cover(case: Case, labels: np.ndarray) -> None:
+    """Raise a :class:`CaseError` for a structure that covers no cell centre (``labels``:
+    :func:`flotsim.swe.structures.rasterise_structures` of the case's grid)."""
+    present = np.zeros(len(case.spec.structures) + 1, dtype=bool)
+    present[np.unique(labels)] = True
+    for k, s in enumerate(case.spec.structures):
+        if not present[k + 1]:
             raise CaseError(f"{case.source}: structures[{k}].polygon: structure {s.name!r} "
                             "covers no cell centre (too small for grid.cell_size?)",
                             key=f"structures[{k}].polygon")
-    level, u, v = build_initial_state(case, grid, bed)
-    model.set_state(level, u, v)
+
+
+def build_flow_model(case: Case) -> ShallowWaterModel:
+    """The shallow-water model of a case, with its initial state set."""
+    parts = build_flow_parts(case)
+    model = ShallowWaterModel(parts.grid, parts.bed, parts.parameters, parts.boundaries,
+                              parts.structures, parts.segments)
+    check_structures_cover(case, model.labels)
+    model.set_state(parts.level, parts.u, parts.v)
     return model
 
 

@@ -435,6 +435,14 @@ class DebrisSpec(_Strict):
         return self
 
 
+class ParallelSection(_Strict):
+    """``[parallel]``: how a run under ``mpiexec`` cuts the grid among its processes."""
+
+    #: the process grid ``[px, py]`` (blocks along x, along y); omitted: the one that
+    #: minimises the largest block's work plus halo.  Ignored in a serial run.
+    ranks: tuple[Annotated[int, Field(ge=1)], Annotated[int, Field(ge=1)]] | None = None
+
+
 class CaseSchema(_Strict):
     """A whole case file."""
 
@@ -454,3 +462,4 @@ class CaseSchema(_Strict):
     debris: list[DebrisSpec] = Field(default_factory=list)
     roughness: list[RoughnessSpec] = Field(default_factory=list)
     debris_source: list[DebrisSourceSpec] = Field(default_factory=list)
+    parallel: ParallelSection = ParallelSection()

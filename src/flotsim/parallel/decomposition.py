@@ -31,7 +31,7 @@ __all__ = ["COLUMN_ALIGN", "DRY_WEIGHT", "HALO_COLUMNS", "HALO_ROWS", "Block",
 #: column cuts and window starts fall on multiples of this many cells
 COLUMN_ALIGN = 16
 #: width of the halo across a column cut (cells): one aligned group
-HALO_COLUMNS = COLUMN_ALIGN
+HALO_COLUMNS = 2 * COLUMN_ALIGN
 #: width of the halo across a row cut (cells): the stencil's reach in a step
 HALO_ROWS = 2
 #: work of a cell that stays dry, against 1 for a wet one (the kernels skip dry rows/columns)

@@ -129,6 +129,35 @@ class _Workspace:
     block_stats: np.ndarray = field(default_factory=lambda: np.zeros((1, 6)))
     #: the first sweep's figures of a split step
     sweep_stats: np.ndarray = field(default_factory=lambda: np.zeros((1, 6)))
+    #: the rows and columns the figures count (kernels.StepWork.trusted; None: all)
+    trusted: np.ndarray | None = None
+
+
+def side_conditions(grid: Grid, boundaries: Mapping[str, Boundary],
+                    segments: list[BoundarySegment]) -> list[tuple[str, slice, Boundary]]:
+    """``(side, cells along the side, condition)`` of a grid: the four sides (``boundaries``,
+    every side given), then the ``segments`` (later ones override earlier ones).
+
+    Raises
+    ------
+    ValueError
+        A segment on an unknown side, on the south or north of a 1D grid, or holding no
+        cell centre.
+    """
+    out = [(side, slice(None), boundaries[side]) for side in SIDES]
+    g = grid
+    for seg in segments:
+        if seg.side not in SIDES:
+            raise ValueError(f"unknown side {seg.side!r}")
+        if g.one_dimensional and seg.side in ("south", "north"):
+            raise ValueError("a 1D model has walls on the south and north sides")
+        centres = g.y if seg.side in ("west", "east") else g.x
+        inside = np.flatnonzero((centres >= seg.start) & (centres <= seg.end))
+        if inside.size == 0:
+            raise ValueError(f"segment {seg.start}..{seg.end} m of the {seg.side} side "
+                             "holds no cell centre")
+        out.append((seg.side, slice(int(inside[0]), int(inside[-1]) + 1), seg.boundary))
+    return out
 
 
 class ShallowWaterModel(Model):
@@ -205,7 +234,7 @@ class ShallowWaterModel(Model):
         self._ws = _Workspace(edges=work.edges, row_lo=work.row_lo, row_hi=work.row_hi,
                               row_special=work.row_special, wall_x=work.wall_x,
                               wall_y=work.wall_y, block_stats=work.block_stats,
-                              sweep_stats=work.block_stats.copy())
+                              sweep_stats=work.block_stats.copy(), trusted=work.trusted)
         self._limiter = kernels.LIMITERS[self.parameters.limiter.lower()]
         self._riemann = kernels.RIEMANN_SOLVERS[self.parameters.riemann.lower()]
         if self.parameters.scheme not in SCHEMES:
@@ -243,7 +272,7 @@ class ShallowWaterModel(Model):
         self._work = StepWork(n_blocks=int(ws.block_stats.shape[0]), edges=ws.edges,
                               row_lo=ws.row_lo, row_hi=ws.row_hi, row_special=ws.row_special,
                               wall_x=ws.wall_x, wall_y=ws.wall_y,
-                              block_stats=ws.block_stats)
+                              block_stats=ws.block_stats, trusted=ws.trusted)
 
     def _step_kernels(self, parallel: bool) -> tuple:
         """``(step, wave-speed ratio, y sweep)``: the compiled kernels of this model,
@@ -271,20 +300,7 @@ class ShallowWaterModel(Model):
 
     def _side_conditions(self) -> list[tuple[str, slice, Boundary]]:
         """``(side, cells along the side, condition)``: the four sides, then the segments."""
-        out = [(side, slice(None), self.boundaries[side]) for side in SIDES]
-        g = self.grid
-        for seg in self.segments:
-            if seg.side not in SIDES:
-                raise ValueError(f"unknown side {seg.side!r}")
-            if g.one_dimensional and seg.side in ("south", "north"):
-                raise ValueError("a 1D model has walls on the south and north sides")
-            centres = g.y if seg.side in ("west", "east") else g.x
-            inside = np.flatnonzero((centres >= seg.start) & (centres <= seg.end))
-            if inside.size == 0:
-                raise ValueError(f"segment {seg.start}..{seg.end} m of the {seg.side} side "
-                                 "holds no cell centre")
-            out.append((seg.side, slice(int(inside[0]), int(inside[-1]) + 1), seg.boundary))
-        return out
+        return side_conditions(self.grid, self.boundaries, self.segments)
 
     def _manning_cells(self, manning: float | np.ndarray) -> tuple[np.ndarray | None, float]:
         """The kernel's Manning arguments (:class:`flotsim.swe.kernels.Friction`).
@@ -611,16 +627,13 @@ class ShallowWaterModel(Model):
     def _finish_step(self, dt: float, stats: np.ndarray) -> StepStats:
         """The step's figures into the model's clock and ledgers (``stats``: the kernel's
         per-block statistics); raises :class:`BlowUpError` for a non-finite state."""
-        g = self.grid
         n_bad = stats[:, 4].sum()
         if n_bad > 0:
-            flat = int(stats[stats[:, 5] >= 0, 5].min())
-            j, i = np.unravel_index(flat, self._eta.shape)
+            x, y = self._cell_centre(int(stats[stats[:, 5] >= 0, 5].min()))
             raise BlowUpError(
                 f"non-finite water state in {int(n_bad)} cell(s), first at "
-                f"x = {g.x[i - 1]:.4g} m, y = {g.y[j - 1]:.4g} m, during the step from "
-                f"t = {self.time:.6g} s (dt = {dt:.3g} s)", time=self.time,
-                where=(float(g.x[i - 1]), float(g.y[j - 1])))
+                f"x = {x:.4g} m, y = {y:.4g} m, during the step from "
+                f"t = {self.time:.6g} s (dt = {dt:.3g} s)", time=self.time, where=(x, y))
         self._speed_ratio = float(stats[:, 0].max())
         outflow = float(stats[:, 2].sum()) * dt
         clipped = float(stats[:, 3].sum())
@@ -629,6 +642,12 @@ class ShallowWaterModel(Model):
         self.time += dt
         self.steps += 1
         return StepStats(dt=dt, outflow_volume=outflow, clipped_volume=clipped)
+
+    def _cell_centre(self, flat: int) -> tuple[float, float]:
+        """Centre ``(x, y)`` (m) of the padded cell of flat index ``flat`` (the step's
+        ``B_FIRST_BAD``)."""
+        j, i = np.unravel_index(flat, self._eta.shape)
+        return float(self.grid.x[i - 1]), float(self.grid.y[j - 1])
 
     def compile_parts(self) -> list[CompilePart]:
         """The flow's kernels as one group to compile ahead (:mod:`flotsim.compiling`): the
@@ -742,7 +761,7 @@ class ShallowWaterModel(Model):
         if n_blocks < 1:
             raise ValueError(f"n_blocks must be >= 1, got {n_blocks}")
         ws = self._ws
-        work = kernels.step_work(self._eta.shape, n_blocks, ws.wall_x, ws.wall_y)
+        work = kernels.step_work(self._eta.shape, n_blocks, ws.wall_x, ws.wall_y, ws.trusted)
         ws.edges, ws.row_lo, ws.row_hi = work.edges, work.row_lo, work.row_hi
         ws.row_special, ws.block_stats = work.row_special, work.block_stats
         ws.sweep_stats = work.block_stats.copy()

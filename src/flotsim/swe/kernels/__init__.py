@@ -79,6 +79,7 @@ from flotsim.swe.kernels.bundles import (
     StepWork,
     no_maxima,
     step_work,
+    whole_grid,
 )
 from flotsim.swe.kernels.cfl import wave_speed_ratio, wave_speed_ratio_serial
 from flotsim.swe.kernels.faces import x_faces, y_faces
@@ -115,6 +116,7 @@ __all__ = [
     "no_maxima", "roe_face_flux",
     "PREDICTORS", "STEPS", "STEPS_SERIAL", "VARIANTS", "predict_row", "predictor_loop",
     "raise_maxima_row", "step", "step_serial", "step_variant", "step_work", "update_row",
-    "wall_momentum_flux", "wave_speed_ratio", "wave_speed_ratio_serial", "x_faces", "y_faces",
+    "wall_momentum_flux", "wave_speed_ratio", "wave_speed_ratio_serial", "whole_grid", "x_faces",
+    "y_faces",
     "_outflow_bed", "_velocity",
 ]

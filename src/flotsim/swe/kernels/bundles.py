@@ -35,7 +35,7 @@ import numpy as np
 
 __all__ = ["CTU", "FLUID", "INFLOW", "N_FACE", "N_PRED", "PRESCRIBED", "SOLID", "SWEEP_X",
            "SWEEP_Y", "TRANSMISSIVE", "UNSPLIT", "CellKind", "Friction", "Maxima", "Numerics",
-           "StepWork", "no_maxima", "step_work"]
+           "StepWork", "no_maxima", "step_work", "whole_grid"]
 
 
 class CellKind(IntEnum):
@@ -144,6 +144,12 @@ class StepWork(NamedTuple):
         cell-size ratio (1/s), volume (m^3), open-boundary outflow rate (m^3/s), volume added
         by depth clipping (m^3), number of non-finite cells, flat index of the first
         non-finite cell (or -1)
+    trusted : (4,) int64 -- padded rows ``[0] .. [1] - 1`` and columns ``[2] .. [3] - 1``
+        whose cells and faces the figures of ``block_stats`` count (the wave-speed ratio,
+        the clipped volume, the non-finite cells, the outflow through the sides): the whole
+        grid ``(1, ny + 1, 1, nx + 1)`` in one process; under MPI a rank's window leaves out
+        the overlap it shares with its neighbours (:mod:`flotsim.parallel`), whose cells
+        their owners count
     """
 
     n_blocks: int
@@ -154,14 +160,24 @@ class StepWork(NamedTuple):
     wall_x: np.ndarray
     wall_y: np.ndarray
     block_stats: np.ndarray
+    trusted: np.ndarray
+
+
+def whole_grid(shape: tuple[int, int]) -> np.ndarray:
+    """The :attr:`StepWork.trusted` range of a whole padded grid of ``shape``: every
+    interior row and column."""
+    ny2, nx2 = shape
+    return np.array([1, ny2 - 1, 1, nx2 - 1], dtype=np.int64)
 
 
 def step_work(shape: tuple[int, int], n_blocks: int, wall_x: np.ndarray | None = None,
-              wall_y: np.ndarray | None = None) -> StepWork:
+              wall_y: np.ndarray | None = None,
+              trusted: np.ndarray | None = None) -> StepWork:
     """A :class:`StepWork` for padded arrays of ``shape`` and ``n_blocks`` row blocks.
 
     ``wall_x``, ``wall_y`` (shape ``shape``) are used as given, e.g. a model's own wall-force
-    arrays; new zero arrays otherwise.
+    arrays; new zero arrays otherwise.  ``trusted`` (:attr:`StepWork.trusted`) defaults to
+    the whole grid.
     """
     ny2, nx2 = shape
     return StepWork(
@@ -173,6 +189,7 @@ def step_work(shape: tuple[int, int], n_blocks: int, wall_x: np.ndarray | None =
         wall_x=np.zeros(shape) if wall_x is None else wall_x,
         wall_y=np.zeros(shape) if wall_y is None else wall_y,
         block_stats=np.zeros((n_blocks, 6)),
+        trusted=whole_grid(shape) if trusted is None else trusted,
     )
 
 

@@ -341,7 +341,8 @@ def y_faces(j, i_lo, i_hi, Ps, Pn, state, num, special, F, work, write_wall):
     ``special``: whether row ``j-1`` or ``j`` is a ghost row or has structure cells.  The
     faces read the y-face states ``P_*Y`` in the corner-transport-upwind step, the one
     predicted state ``P_H, P_U, P_V`` otherwise.  Returns the net volume flux (m^2/s, per
-    unit length in x) leaving through open boundaries."""
+    unit length in x) leaving through open boundaries at the columns ``work.trusted``
+    counts."""
     if i_hi < i_lo:
         return 0.0
     if num.sweep != CTU:
@@ -378,5 +379,6 @@ def y_faces(j, i_lo, i_hi, Ps, Pn, state, num, special, F, work, write_wall):
                 F[5][i] = zf
                 if write_wall and (kind[j - 1, i] == SOLID or kind[j, i] == SOLID):
                     wall_y[j, i] = fw
-                outflow += osign * g0
+                if work.trusted[2] <= i < work.trusted[3]:
+                    outflow += osign * g0
     return outflow

@@ -64,7 +64,7 @@ from flotsim.swe.kernels.predictor import (
     predict_row_sweep_y,
     predictor_loop,
 )
-from flotsim.swe.kernels.update import update_row
+from flotsim.swe.kernels.update import _row_max, _row_sum, update_row
 
 __all__ = ["SERIAL_CELLS", "STEPS", "STEPS_SERIAL", "VARIANTS", "default_blocks", "step",
            "step_serial", "step_variant"]
@@ -184,6 +184,11 @@ def _advance_block(b, rows_per_block, state, num, friction, work, maxima, two_d,
     dy = num.dy
     j0 = 1 + b * rows_per_block
     j1 = min(ny + 1, j0 + rows_per_block)
+    # the rows and columns the block's figures count (StepWork.trusted)
+    t_j0 = work.trusted[0]
+    t_j1 = work.trusted[1]
+    t_i0 = work.trusted[2]
+    t_i1 = work.trusted[3]
     smax = 0.0
     volume = 0.0
     outflow = 0.0
@@ -198,6 +203,7 @@ def _advance_block(b, rows_per_block, state, num, friction, work, maxima, two_d,
         S = _face_rows(nx2)
         N = _face_rows(nx2)
         speed = np.zeros(nx2)
+        clip = np.zeros(nx2)
         pl, ph = _predicted_columns(j0 - 1, row_lo, row_hi)
         _load_pred(edges, 2 * b, Pp, max(pl, 0), min(ph, nx2 - 1))
         pl, ph = _predicted_columns(j0, row_lo, row_hi)
@@ -228,15 +234,22 @@ def _advance_block(b, rows_per_block, state, num, friction, work, maxima, two_d,
                                             row_special[j] or row_special[jn], N, work,
                                             inside)
             if do_x:
-                outflow += dy * x_faces(j, a, c + 1, Pc, state, num, row_special[j], X, work)
+                ox = x_faces(j, a, c + 1, Pc, state, num, row_special[j], X, work)
+                if t_j0 <= j < t_j1:
+                    outflow += dy * ox
             rs, rv, rc, rb, rf = update_row(j, a, c, state, num, friction, X, S, N, speed,
-                                         maxima)
-            smax = max(smax, rs)
-            volume += rv
-            clipped += rc
-            n_bad += rb
-            if rf >= 0 and first_bad < 0.0:
-                first_bad = float(rf)
+                                         clip, maxima)
+            if t_j0 <= j < t_j1:
+                if t_i0 > a or t_i1 <= c:
+                    # a window under MPI: its own cells only (the row's figures stand)
+                    rs = _row_max(speed, max(a, t_i0), min(c + 1, t_i1))
+                    rc = _row_sum(clip, max(a, t_i0), min(c + 1, t_i1))
+                smax = max(smax, rs)
+                volume += rv
+                clipped += rc
+                n_bad += rb
+                if rf >= 0 and first_bad < 0.0:
+                    first_bad = float(rf)
             Pp, Pc, Pn = Pc, Pn, Pp
             S, N = N, S
             a, c = an, cn

@@ -24,12 +24,12 @@ from flotsim.swe.kernels.sources import bed_slope_source, friction_factor
 
 
 @njit(**INLINE)
-def _update_cells(j, i0, i1, state, X, S, N, num, area):
+def _update_cells(j, i0, i1, state, X, S, N, num, area, clip):
     """``U^{n+1} = U^n - dt (dF/dx + dG/dy) + dt S_b`` for cells ``i0 .. i1 - 1`` of row
     ``j`` (fluid cells only), with non-negative depths; friction and the external source
     follow in :func:`_finish_cells`.  ``X`` are the x faces of the row, ``S`` and ``N`` the y
-    faces south and north of it.  Returns (volume added by clipping (m^3), number of
-    non-finite cells)."""
+    faces south and north of it.  The volume each cell's clipping adds (m^3) into
+    ``clip[i]``.  Returns (volume added by clipping (m^3), number of non-finite cells)."""
     dt = num.dt
     g = num.g
     h_dry = num.h_dry
@@ -59,6 +59,7 @@ def _update_cells(j, i0, i1, state, X, S, N, num, area):
     n2 = N[2][i0:i1]
     n3 = N[3][i0:i1]
     n5 = N[5][i0:i1]
+    cl = clip[i0:i1]
     rdx = 1.0 / num.dx
     rdy = 1.0 / num.dy
     clipped = 0.0
@@ -78,7 +79,9 @@ def _update_cells(j, i0, i1, state, X, S, N, num, area):
                   & (abs(h_new) < 1e30) & (abs(qx_new) < 1e30) & (abs(qy_new) < 1e30))
         n_bad += fluid & (not finite)
         negative = h_new < 0.0
-        clipped += -h_new * area if fluid & finite & negative else 0.0
+        added = -h_new * area if fluid & finite & negative else 0.0
+        cl[i] = added
+        clipped += added
         wet = h_new > h_dry
         # non-finite cells keep what was computed, so the blow-up is reported where it is
         e_out = zc[i] if finite & negative else e_new
@@ -233,6 +236,16 @@ def _row_max(a, i0, i1):
     return m
 
 
+@njit(**MAX)
+def _row_sum(a, i0, i1):
+    """``sum(a[i0:i1])`` (0 for an empty range), in index order."""
+    v = a[i0:i1]
+    total = 0.0
+    for i in range(v.shape[0]):
+        total += v[i]
+    return total
+
+
 @njit(cache=True)
 def _first_bad(j, i0, i1, state):
     """Flat index of the first non-finite fluid cell among columns ``i0 .. i1 - 1`` of row
@@ -250,10 +263,11 @@ def _first_bad(j, i0, i1, state):
 
 
 @njit(**HOT)
-def update_row(j, a, c, state, num, friction, X, S, N, speed, maxima):
+def update_row(j, a, c, state, num, friction, X, S, N, speed, clip, maxima):
     """``U^{n+1} = U^n - dt (dF/dx + dG/dy - S)``: update cells ``a .. c`` of row ``j`` from
     the fluxes of its faces: ``X`` (x faces, face ``i`` west of cell ``i``), ``S`` and ``N``
-    (y faces south and north of the row); ``speed`` is a work row of length nx+2.  Friction
+    (y faces south and north of the row); ``speed`` and ``clip`` are work rows of length
+    nx+2 (each cell's wave-speed ratio and clipped volume, :func:`_update_cells`).  Friction
     and the external source are applied only if ``num.sources`` (not in the first sweep of a
     split step); then, if ``maxima.on``, the maxima are raised with the new row.
 
@@ -264,7 +278,7 @@ def update_row(j, a, c, state, num, friction, X, S, N, speed, maxima):
     if c < a:
         return 0.0, 0.0, 0.0, 0, -1
     area = num.dx * num.dy
-    clipped, n_bad = _update_cells(j, a, c + 1, state, X, S, N, num, area)
+    clipped, n_bad = _update_cells(j, a, c + 1, state, X, S, N, num, area, clip)
     first = -1
     if n_bad > 0:
         first = _first_bad(j, a, c + 1, state)
