@@ -34,6 +34,16 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
+class _Discard:
+    """A stream that drops what is written (stderr of the ranks other than 0)."""
+
+    def write(self, text: str) -> int:
+        return len(text)
+
+    def flush(self) -> None:
+        pass
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Build the full ``flotsim`` argument parser."""
     parser = _Parser(prog="flotsim", description="flotsim: floating debris in violent shallow "
@@ -65,6 +75,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 0
         parser.print_help()
         return 2
+    from flotsim.parallel.comm import rank_prints
+
+    if not rank_prints():  # under mpiexec only rank 0 reports errors
+        sys.stderr = _Discard()
     try:
         return int(args.func(args) or 0)
     except UserError as exc:

@@ -33,6 +33,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from flotsim.case.builtin import DEFAULT_CASE
     from flotsim.case.load import load_case
     from flotsim.compiling import compile_notice
+    from flotsim.parallel.comm import launched_ranks
 
     if args.resume and args.overwrite:
         from flotsim.errors import UserError
@@ -42,9 +43,19 @@ def cmd_run(args: argparse.Namespace) -> int:
     with compile_notice(enabled=not args.quiet):
         case = load_case(args.case or DEFAULT_CASE)
         out = args.out or Path("flotsim-out") / case.spec.name
-        result = run(case, out, overwrite=args.overwrite, progress=not args.quiet,
-                     plots=False if args.no_plots else None, resume=args.resume,
-                     checkpoint_every=args.checkpoint_every)
+        if launched_ranks() > 1:  # under mpiexec: one run over the ranks
+            from flotsim.parallel.run import run_parallel
+
+            result = run_parallel(case, out, overwrite=args.overwrite,
+                                  progress=not args.quiet,
+                                  plots=False if args.no_plots else None, resume=args.resume,
+                                  checkpoint_every=args.checkpoint_every)
+        else:
+            result = run(case, out, overwrite=args.overwrite, progress=not args.quiet,
+                         plots=False if args.no_plots else None, resume=args.resume,
+                         checkpoint_every=args.checkpoint_every)
+    if result is None:  # a rank other than 0: rank 0 reports
+        return 0
     if not args.quiet:
         s = result.summary
         print(f"{case.spec.name}: {s['steps']} steps to t = {s['simulated_time']:.4g} s in "

@@ -13,7 +13,7 @@ from typing import Any
 
 from flotsim.errors import UserError
 
-__all__ = ["launched_ranks", "world"]
+__all__ = ["launched_ranks", "rank_prints", "world"]
 
 #: environment variables in which MPI launchers give the number of ranks (MPICH/Hydra and
 #: Intel MPI, Open MPI, PMIx, Slurm)
@@ -45,3 +45,13 @@ def world() -> Any:
         raise UserError('this run was started by mpiexec with several ranks, but mpi4py is '
                         'not installed: pip install "flotsim[mpi]"') from None
     return MPI.COMM_WORLD
+
+
+def rank_prints() -> bool:
+    """Whether this process prints: not a rank other than 0 of a run under ``mpiexec``
+    (read from the launcher's environment)."""
+    for name in ("PMI_RANK", "OMPI_COMM_WORLD_RANK", "PMIX_RANK"):
+        value = os.environ.get(name)
+        if value is not None and value.isdigit():
+            return int(value) == 0
+    return True

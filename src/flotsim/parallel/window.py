@@ -135,8 +135,13 @@ class WindowFlow(ShallowWaterModel):
                                     dtype=np.int64)
         self._bind_kernels()
         self.set_state(parts.level[cut], parts.u[cut], parts.v[cut])
+        self.serial_labels = labels
         self._neighbours = self._find_neighbours()
-        self._gathered = np.zeros((comm.size, 5))
+        self._gathered = np.zeros((comm.size, 6))
+        #: SIGINT / SIGTERM of this rank (:class:`flotsim.parallel.run.StopRequest`),
+        #: agreed on by all ranks in each step's reduction
+        self.stop_request: Any = None
+        self._stop_signal = 0
 
     # ------------------------------------------------------------------ set-up
     def _window_conditions(self, parts: FlowParts, real: dict[str, bool], nx: int,
@@ -236,15 +241,19 @@ class WindowFlow(ShallowWaterModel):
 
     def _combine(self, stats: np.ndarray) -> np.ndarray:
         """Every rank's step figures (columns ``B_*``), gathered in rank order."""
-        mine = np.zeros(5)
+        mine = np.zeros(6)
         mine[0] = stats[:, kernels.B_SPEED].max()
         mine[1] = stats[:, kernels.B_OUTFLOW].sum()
         mine[2] = stats[:, kernels.B_CLIPPED].sum()
         mine[3] = stats[:, kernels.B_BAD].sum()
         bad = stats[:, kernels.B_FIRST_BAD]
         mine[4] = self._serial_flat(int(bad[bad >= 0].min())) if (bad >= 0).any() else -1.0
+        if self.stop_request is not None:
+            mine[5] = self.stop_request.signum
         self.comm.Allgather(mine, self._gathered)
         g = self._gathered
+        if g[:, 5].max() > 0:
+            self._stop_signal = int(g[g[:, 5] > 0, 5][0])
         out = np.zeros((self.comm.size, 6))
         out[:, kernels.B_SPEED] = g[:, 0]
         out[:, kernels.B_OUTFLOW] = g[:, 1]
@@ -252,6 +261,19 @@ class WindowFlow(ShallowWaterModel):
         out[:, kernels.B_BAD] = g[:, 3]
         out[:, kernels.B_FIRST_BAD] = g[:, 4]
         return out
+
+    def time_step(self, dt: float):
+        """:meth:`ShallowWaterModel.time_step`; then, if any rank got SIGINT or SIGTERM
+        (agreed on in the step's reduction), every rank stops after this same step."""
+        stats = super().time_step(dt)
+        if self._stop_signal:
+            from flotsim.io.checkpoint import RunInterrupted
+
+            signum, self._stop_signal = self._stop_signal, 0
+            raise RunInterrupted(f"interrupted by signal {signum} at t = {self.time:.6g} s "
+                                 f"(all {self.comm.size} processes stopped after the same "
+                                 "step; outputs written so far are readable)", signum)
+        return stats
 
     def _serial_flat(self, flat: int) -> float:
         """The serial padded grid's flat index of the window's padded cell ``flat``."""

@@ -1,0 +1,225 @@
+"""The outputs of a run over MPI: the serial outputs, on rank 0, reading a mirror.
+
+Rank 0 holds a *mirror*: a serial :class:`~flotsim.swe.model.ShallowWaterModel` of the whole
+grid that never steps.  The outputs of :mod:`flotsim.outputs` are made on rank 0 exactly as
+in a serial run, reading the mirror, so the files are the serial run's.  Every rank holds a
+:class:`GatheredOutput` around each of them (``None`` on the other ranks), which first
+brings what the output reads into the mirror, collectively: the gauge cells, the wall faces
+of the structures, or the whole state for ``fields.nc`` and the summary.  The ranks call
+the outputs at the same times (the time steps are the same on every rank), so the
+collective calls match.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from flotsim.parallel.window import WindowFlow
+
+__all__ = ["GatheredMaxima", "GatheredOutput", "GatheredSeries", "Mirror"]
+
+
+class Mirror:
+    """Rank 0's serial model and what the ranks send into it.
+
+    Parameters
+    ----------
+    flow : WindowFlow
+        This rank's window.
+    serial : ShallowWaterModel or None
+        The mirror (rank 0), None elsewhere.
+    """
+
+    def __init__(self, flow: WindowFlow, serial: Any):
+        self.flow = flow
+        self.serial = serial
+        self.comm = flow.comm
+        b = flow.block
+        (c0, _), (r0, _) = b.window_cols, b.window_rows
+        self._own_window = (slice(1 + b.rows[0] - r0, 1 + b.rows[1] - r0),
+                            slice(1 + b.cols[0] - c0, 1 + b.cols[1] - c0))
+        self._own_serial = (slice(1 + b.rows[0], 1 + b.rows[1]),
+                            slice(1 + b.cols[0], 1 + b.cols[1]))
+        self._blocks = self.comm.gather(b, root=0)
+
+    # ------------------------------------------------------------------ the state
+    def _gather_owned(self, arrays: tuple[np.ndarray, ...], window: tuple[slice, slice],
+                      ) -> list | None:
+        """Every rank's owned part of ``arrays`` (window-shaped), on rank 0 (rank order)."""
+        mine = np.stack([a[window] for a in arrays])
+        return self.comm.gather(mine, root=0)
+
+    def state(self) -> None:
+        """The whole state (level, discharges), clock and ledgers into the mirror."""
+        f = self.flow
+        parts = self._gather_owned((f._eta, f._qx, f._qy), self._own_window)
+        if self.serial is None:
+            return
+        s = self.serial
+        for block, part in zip(self._blocks, parts, strict=True):
+            own = (slice(1 + block.rows[0], 1 + block.rows[1]),
+                   slice(1 + block.cols[0], 1 + block.cols[1]))
+            for k, a in enumerate((s._eta, s._qx, s._qy)):
+                a[own] = part[k]
+        self.clock()
+
+    def clock(self) -> None:
+        """The clock and the ledgers (the same on every rank) into the mirror."""
+        if self.serial is None:
+            return
+        f, s = self.flow, self.serial
+        s.time, s.steps = f.time, f.steps
+        s.boundary_outflow, s.clipped_volume = f.boundary_outflow, f.clipped_volume
+        s.redone_steps = f.redone_steps
+
+    def cells(self, rows: np.ndarray, cols: np.ndarray) -> None:
+        """The level and discharges of the interior cells ``(rows, cols)`` (the gauges) into
+        the mirror: each cell from its owner."""
+        f, b = self.flow, self.flow.block
+        mine = ((rows >= b.rows[0]) & (rows < b.rows[1]) & (cols >= b.cols[0])
+                & (cols < b.cols[1]))
+        j = rows[mine] - b.window_rows[0] + 1
+        i = cols[mine] - b.window_cols[0] + 1
+        values = np.stack([f._eta[j, i], f._qx[j, i], f._qy[j, i]])
+        parts = self.comm.gather((np.flatnonzero(mine), values), root=0)
+        if self.serial is None:
+            return
+        s = self.serial
+        for index, vals in parts:
+            for k, a in enumerate((s._eta, s._qx, s._qy)):
+                a[rows[index] + 1, cols[index] + 1] = vals[k]
+        self.clock()
+
+    def walls(self) -> None:
+        """The wall forces of the last step at the faces of every structure into the
+        mirror (each face from the owner of the cell east, or north, of it)."""
+        f, b = self.flow, self.flow.block
+        ny2, nx2 = f.serial_grid.ny + 2, f.serial_grid.nx + 2
+        sent = []
+        for wall, faces in ((f._ws.wall_x, self._faces("x")), (f._ws.wall_y, self._faces("y"))):
+            j, i = np.divmod(faces, nx2)
+            jj, ii = np.minimum(j, ny2 - 2), np.minimum(i, nx2 - 2)
+            mine = ((jj >= 1 + b.rows[0]) & (jj < 1 + b.rows[1]) & (ii >= 1 + b.cols[0])
+                    & (ii < 1 + b.cols[1]))
+            local = wall[j[mine] - b.window_rows[0], i[mine] - b.window_cols[0]]
+            sent.append((faces[mine], local))
+        parts = self.comm.gather(sent, root=0)
+        if self.serial is None:
+            return
+        ws = self.serial._ws
+        for rank_parts in parts:
+            for wall, (faces, values) in zip((ws.wall_x, ws.wall_y), rank_parts, strict=True):
+                wall.ravel()[faces] = values
+        self.clock()
+
+    def _faces(self, axis: str) -> np.ndarray:
+        """Flat indices (serial padded grid) of every structure's wall faces along
+        ``axis``, computed once from the serial labels."""
+        name = f"_faces_{axis}"
+        if not hasattr(self, name):
+            from flotsim.swe.structures import structure_faces
+
+            faces = structure_faces(self.flow.serial_labels)
+            lists = faces.x_faces if axis == "x" else faces.y_faces
+            flat = (np.concatenate([np.asarray(v, dtype=np.int64) for v in lists])
+                    if lists else np.zeros(0, dtype=np.int64))
+            setattr(self, name, flat)
+        return getattr(self, name)
+
+
+class GatheredOutput:
+    """A scheduled output of a run over MPI (:class:`~flotsim.simulation.Output`): each
+    call first refreshes what ``inner`` reads in the mirror (``need``: ``"cells"``,
+    ``"walls"``, ``"state"`` or ``"clock"``), then calls ``inner`` on rank 0 with the
+    mirror; a failure there is raised on every rank."""
+
+    def __init__(self, inner: Any, mirror: Mirror, need: str, interval: float,
+                 cells: tuple[np.ndarray, np.ndarray] | None = None):
+        self.inner = inner
+        self.mirror = mirror
+        self.need = need
+        self.interval = interval
+        self._cells = cells
+
+    def _refresh(self) -> None:
+        m = self.mirror
+        if self.need == "cells":
+            m.cells(*self._cells)
+        elif self.need == "walls":
+            m.walls()
+        elif self.need == "state":
+            m.state()
+        else:
+            m.clock()
+
+    def _agree(self, call) -> Any:
+        """``call()`` on rank 0; its failure is raised on every rank."""
+        result, error = None, None
+        if self.inner is not None:
+            try:
+                result = call()
+            except Exception as exc:  # noqa: BLE001 - raised on every rank below
+                error = exc
+        failed = self.mirror.comm.bcast(None if error is None else repr(error), root=0)
+        if error is not None:
+            raise error
+        if failed is not None:
+            raise OSError(f"rank 0 could not write its outputs: {failed}")
+        return result
+
+    def write(self, model: Any) -> None:
+        """Refresh the mirror, then ``inner.write(mirror)`` on rank 0."""
+        self._refresh()
+        self._agree(lambda: self.inner.write(self.mirror.serial))
+
+    def close(self) -> None:
+        """``inner.close()`` on rank 0."""
+        self._agree(lambda: self.inner.close())
+
+
+class GatheredSeries(GatheredOutput):
+    """:class:`GatheredOutput` of a time series (:class:`~flotsim.simulation.SeriesOutput`:
+    the samples are taken on rank 0 from the refreshed mirror; None on the other ranks)."""
+
+    def sample(self, model: Any) -> Any:
+        """Refresh the mirror, then ``inner.sample(mirror)`` on rank 0."""
+        self._refresh()
+        return self._agree(lambda: self.inner.sample(self.mirror.serial))
+
+    def record(self, time: float, before: Any, after: Any, weight: float) -> None:
+        """``inner.record(...)`` on rank 0."""
+        self._agree(lambda: self.inner.record(time, before, after, weight))
+
+
+class GatheredMaxima:
+    """``maxima.nc`` over MPI: every rank tracks the maxima of its window
+    (:class:`~flotsim.swe.maxima.MaximaTracker`); on close their owned parts go into the
+    tracker of rank 0's :class:`~flotsim.outputs.MaximaOutput`, which writes the file."""
+
+    def __init__(self, inner: Any, mirror: Mirror, arrival_depth: float):
+        from flotsim.swe.maxima import MaximaTracker
+
+        self.inner = inner
+        self.mirror = mirror
+        self.tracker = MaximaTracker(mirror.flow, arrival_depth)
+
+    def after_step(self, model: Any) -> None:
+        """Nothing: the window's step raises its maxima."""
+
+    def close(self) -> None:
+        from flotsim.swe.maxima import TRACKED
+
+        m = self.mirror
+        own = (slice(m._own_window[0].start - 1, m._own_window[0].stop - 1),
+               slice(m._own_window[1].start - 1, m._own_window[1].stop - 1))
+        parts = m.comm.gather(np.stack([self.tracker.arrays[k][own] for k in TRACKED]),
+                              root=0)
+        if self.inner is not None:
+            arrays = self.inner.tracker.arrays
+            for block, part in zip(m._blocks, parts, strict=True):
+                cut = (slice(block.rows[0], block.rows[1]), slice(block.cols[0], block.cols[1]))
+                for k, name in enumerate(TRACKED):
+                    arrays[name][cut] = part[k]
+        GatheredOutput(self.inner, m, "clock", 0.0).close()

@@ -1,0 +1,244 @@
+"""``flotsim run`` under ``mpiexec``: one run over many processes.
+
+Every rank steps its window (:class:`~flotsim.parallel.window.WindowFlow`) in the same
+:class:`~flotsim.simulation.Simulation` loop; rank 0 also holds the serial mirror that the
+outputs read (:mod:`flotsim.parallel.outputs`) and writes every file, once.  Set-up errors
+(a bad case, a bad ``[parallel]`` table, an output folder in the way) are agreed on by all
+ranks before anything is written, so each rank ends with the same exit code and only rank
+0 prints.  SIGINT and SIGTERM stop every rank after the same step
+(:class:`StopRequest`, carried by the step's own reduction).
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from flotsim.case.load import Case
+from flotsim.errors import BlowUpError, UserError
+from flotsim.io.checkpoint import RunInterrupted
+
+__all__ = ["StopRequest", "agree", "run_parallel"]
+
+
+def agree(comm: Any, call: Callable[[], Any]) -> Any:
+    """``call()`` on every rank; if it raised a :class:`UserError` (or an ``OSError``) on
+    any rank, the first such rank's error is raised on every rank (the same message, the
+    same exit code); other exceptions are bugs and propagate as they are."""
+    result, error = None, None
+    try:
+        result = call()
+    except UserError as exc:
+        error = exc
+    except OSError as exc:
+        error = UserError(f"{exc.strerror or exc}: {exc.filename or ''}".rstrip(": "))
+    errors = comm.allgather(None if error is None else str(error))
+    first = next((e for e in errors if e is not None), None)
+    if first is not None:
+        raise error if error is not None and str(error) == first else UserError(first)
+    return result
+
+
+class StopRequest:
+    """SIGINT / SIGTERM received by this rank, to be agreed on at the next step."""
+
+    def __init__(self) -> None:
+        self.signum = 0
+
+    @contextmanager
+    def catching(self) -> Iterator[None]:
+        """Record SIGINT and SIGTERM during the block (main thread only)."""
+        if threading.current_thread() is not threading.main_thread():
+            yield
+            return
+
+        def handler(signum, frame):  # noqa: ARG001 - signal API
+            self.signum = signum
+
+        old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            yield
+        finally:
+            for s, h in old.items():
+                signal.signal(s, h)
+
+
+def _refuse_unsupported(case: Case, resume: bool, checkpoint_every: float | None) -> None:
+    """What a run over MPI cannot do yet, as ``error:`` lines naming the key."""
+    if case.spec.debris or case.spec.debris_source:
+        raise UserError(f"{case.source}: debris: bodies are not yet supported in a run over "
+                        "MPI (issue 27); run this case in one process")
+    if resume or checkpoint_every is not None or case.spec.output.checkpoint_interval:
+        raise UserError(f"{case.source}: output.checkpoint_interval: checkpoints and "
+                        "--resume are not yet supported in a run over MPI (issue 27)")
+    if case.spec.grid.y is None:
+        raise UserError(f"{case.source}: grid.y: a 1D case runs in one process, not over "
+                        "MPI")
+
+
+def run_parallel(case: Case, out: Path | None, *, overwrite: bool = False,
+                 progress: bool = False, plots: bool | None = None, resume: bool = False,
+                 checkpoint_every: float | None = None, comm: Any = None) -> Any:
+    """:func:`flotsim.api.run` of ``case`` over the ranks of ``comm`` (default: the MPI
+    world); returns the :class:`~flotsim.api.RunResult` on rank 0, None elsewhere.
+
+    Raises
+    ------
+    flotsim.errors.UserError
+        On every rank: a bad case or ``[parallel]`` table, or an output folder in the way.
+    flotsim.errors.BlowUpError
+        On every rank, after the same step.
+    flotsim.io.checkpoint.RunInterrupted
+        On every rank, after the same step, when any rank got SIGINT or SIGTERM.
+    """
+    from flotsim.parallel.comm import world
+
+    comm = comm or world()
+    root = comm.rank == 0
+
+    def setup():
+        _refuse_unsupported(case, resume, checkpoint_every)
+        from flotsim.parallel.build import build_window_flow
+
+        return build_window_flow(case, comm)
+
+    flow, decomposition, _, _ = agree(comm, setup)
+    if out is None:
+        raise UserError("a run over MPI needs --out: every rank must write into the same "
+                        "folder")
+    target = Path(out)
+    lock = None
+
+    def prepare():
+        nonlocal lock
+        if not root:
+            return None
+        from flotsim.io.checkpoint import CHECKPOINT_NAME, RunLock
+        from flotsim.io.outdir import prepare_output_dir
+
+        lock = RunLock(target)
+        lock.check()
+        if not overwrite and (target / CHECKPOINT_NAME).is_file():
+            raise UserError(f"output directory {target} holds the checkpoint of an unfinished "
+                            "run: replace it with --overwrite")
+        prepared = prepare_output_dir(target, overwrite)
+        lock.acquire()
+        return prepared
+
+    agree(comm, prepare)
+    try:
+        return _run_ranks(case, flow, decomposition, target, comm, progress, plots)
+    finally:
+        if lock is not None:
+            lock.release()
+
+
+def _run_ranks(case: Case, flow: Any, decomposition: Any, out: Path, comm: Any,
+               progress: bool, plots: bool | None) -> Any:
+    """The run on every rank, into the prepared folder ``out``."""
+    import json
+
+    from flotsim.api import RunResult, _summary
+    from flotsim.case.build import build_flow_model
+    from flotsim.compiling import compile_ahead
+    from flotsim.io.tables import write_summary
+    from flotsim.outputs import scheduled_outputs, step_observers
+    from flotsim.parallel.outputs import GatheredMaxima, GatheredOutput, GatheredSeries, Mirror
+    from flotsim.simulation import Simulation
+
+    root = comm.rank == 0
+    spec = case.spec
+    # the kernels compile once: rank 0 compiles (ahead, in parallel processes) while the
+    # others wait, then every rank loads the same cache
+    seconds = 0.0
+    if root:
+        seconds = compile_ahead(flow.compile_parts())["seconds"]
+    comm.Barrier()
+    serial = build_flow_model(case) if root else None
+    mirror = Mirror(flow, serial)
+
+    def make_outputs():
+        if not root:
+            return [], []
+        (out / "case.toml").write_text(case.text, encoding="utf-8")
+        return scheduled_outputs(case, serial, out), step_observers(case, serial, out)
+
+    inner, observers = agree(comm, make_outputs)
+    kinds = _output_kinds(case)
+    if spec.structures:
+        flow.update_diagnostics()
+    outputs = []
+    for k, (need, interval, cells) in enumerate(kinds):
+        kind = GatheredOutput if need == "state" else GatheredSeries
+        outputs.append(kind(inner[k] if root else None, mirror, need, interval, cells))
+    gathered_observers = []
+    if spec.output.maxima:
+        gathered_observers.append(GatheredMaxima(observers[0] if root else None, mirror,
+                                                 spec.output.arrival_depth))
+    sim = Simulation(flow, spec.time.end, spec.time.cfl, outputs,
+                     cells=flow.serial_grid.cells, min_time_step=spec.time.min_time_step,
+                     progress=progress and root, observers=gathered_observers)
+    stop = StopRequest()
+    flow.stop_request = stop
+    initial_volume = serial.volume if root else 0.0
+    status_error: tuple[str, str] | None = None
+    try:
+        with stop.catching():
+            sim.run()
+    except BlowUpError as exc:
+        status_error = ("error", str(exc))
+        raise
+    except RunInterrupted as exc:
+        status_error = ("interruption", str(exc))
+        raise
+    finally:
+        mirror.state()
+        if root:
+            summary = _summary(case, sim, serial, initial_volume, serial, seconds)
+            if status_error is not None:
+                summary[status_error[0]] = status_error[1]
+            summary["parallel"] = {**decomposition.summary(), "processes": comm.size,
+                                   "numba_threads_per_process": _threads(),
+                                   "output": "gathered to rank 0"}
+            summary["numba_threads"] = None
+            write_summary(out / "summary.json", summary)
+    result = None
+    if root:
+        if spec.output.plots if plots is None else plots:
+            from flotsim.plotting import plot_run
+
+            plot_run(out)
+        if spec.output.gis:
+            from flotsim.io.export import export_gis
+
+            export_gis(out)
+        result = RunResult(out=out, summary=json.loads((out / "summary.json").read_text()))
+    comm.Barrier()
+    return result
+
+
+def _threads() -> int:
+    from numba import get_num_threads
+
+    return int(get_num_threads())
+
+
+def _output_kinds(case: Case) -> list[tuple[str, float, Any]]:
+    """What each scheduled output of :func:`flotsim.outputs.scheduled_outputs` reads, in
+    its order: ``(need, interval, gauge cells)``."""
+    from flotsim.case.build import build_gauges, build_grid
+
+    spec = case.spec
+    kinds: list[tuple[str, float, Any]] = []
+    if spec.gauges:
+        gauges = build_gauges(case, build_grid(case))
+        kinds.append(("cells", spec.time.gauge_interval, (gauges.rows, gauges.cols)))
+    if spec.structures:
+        kinds.append(("walls", spec.time.gauge_interval, None))
+    if spec.output.fields:
+        kinds.append(("state", spec.time.output_interval or spec.time.end / 10.0, None))
+    return kinds
