@@ -1,0 +1,172 @@
+"""One run over MPI (issue 27) against the serial run of the same case: bitwise outputs.
+
+Each test starts ``mpiexec -n N flotsim run`` (oversubscribed on a 2-core machine) on the
+wet/dry dam break of ``mpi_dambreak.toml`` (a bed from +251 to +249.5 m, a building, a wave
+on the east side, a discharge through part of the south side, Manning n per cell), with the
+process grid fixed by ``[parallel] ranks``, and compares every output with the serial run's.
+"""
+
+from __future__ import annotations
+
+import filecmp
+import json
+import os
+import shutil
+import subprocess
+import sys
+import sysconfig
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+CASE = Path(__file__).with_name("mpi_dambreak.toml")
+pytestmark = pytest.mark.mpi
+
+
+def _mpiexec() -> str | None:
+    """mpiexec of the mpich wheel (beside this Python) or on the PATH."""
+    here = Path(sysconfig.get_path("scripts")) / "mpiexec"
+    return str(here) if here.exists() else shutil.which("mpiexec")
+
+
+def _skip_reason() -> str | None:
+    try:
+        import mpi4py  # noqa: F401
+    except ImportError:
+        return 'mpi4py is not installed (pip install "flotsim[mpi]")'
+    if _mpiexec() is None:
+        return "no mpiexec found"
+    return None
+
+
+if (_reason := _skip_reason()) is not None:
+    pytestmark = [pytest.mark.mpi, pytest.mark.skip(reason=_reason)]
+
+
+def _case(tmp_path: Path, ranks: tuple[int, int] | None, extra: str = "") -> Path:
+    text = CASE.read_text(encoding="utf-8") + extra
+    if ranks is not None:
+        text += f"\n[parallel]\nranks = [{ranks[0]}, {ranks[1]}]\n"
+    path = tmp_path / f"case_{ranks}.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _run(args: list[str], ranks: int, timeout: float = 600) -> subprocess.CompletedProcess:
+    """``flotsim ARGS`` on ``ranks`` processes (1: no mpiexec); the children end with it."""
+    flotsim = [sys.executable, "-m", "flotsim", *args]
+    cmd = flotsim if ranks == 1 else [_mpiexec(), "-n", str(ranks), *flotsim]
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("serial") / "out"
+    res = _run(["run", str(CASE), "--out", str(out), "--no-plots", "--quiet"], 1)
+    assert res.returncode == 0, res.stderr
+    return out
+
+
+def _same_outputs(a: Path, b: Path) -> None:
+    import xarray as xr
+
+    for name in ("gauges.csv", "structure_forces.csv"):
+        assert filecmp.cmp(a / name, b / name, shallow=False), name
+    for name in ("fields.nc", "maxima.nc"):
+        with xr.open_dataset(a / name) as x, xr.open_dataset(b / name) as y:
+            for var in x.data_vars:
+                assert np.array_equal(x[var].values, y[var].values, equal_nan=True), \
+                    f"{name}:{var}"
+    sa = json.loads((a / "summary.json").read_text())
+    sb = json.loads((b / "summary.json").read_text())
+    for key in ("steps", "simulated_time", "final_volume", "initial_volume", "min_time_step",
+                "max_time_step", "redone_steps", "status"):
+        assert sa[key] == sb[key], key
+    # the outflow through the sides is a sum over faces in another order: round-off
+    assert sb["boundary_outflow_volume"] == pytest.approx(sa["boundary_outflow_volume"],
+                                                          rel=1e-12, abs=1e-9)
+
+
+@pytest.mark.parametrize("ranks, grid", [(2, (1, 2)), (2, (2, 1)), (3, (1, 3)),
+                                          (4, (2, 2))])
+def test_outputs_are_the_serial_runs(serial, tmp_path, ranks, grid):
+    """Every output file of the run over ``ranks`` processes is the serial run's, bit for
+    bit (uneven blocks: 50 rows over 3 ranks, 120 columns cut at a multiple of 16)."""
+    out = tmp_path / "out"
+    res = _run(["run", str(_case(tmp_path, grid)), "--out", str(out), "--no-plots"], ranks)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.count("outputs in") == 1  # only rank 0 prints
+    _same_outputs(serial, out)
+    par = json.loads((out / "summary.json").read_text())["parallel"]
+    assert par["ranks"] == list(grid) and par["processes"] == ranks
+    assert sum(par["block_cells"]) == 120 * 50
+
+
+def test_default_process_grid_is_chosen_and_reported(serial, tmp_path):
+    out = tmp_path / "out"
+    res = _run(["run", str(CASE), "--out", str(out), "--no-plots", "--quiet"], 2)
+    assert res.returncode == 0, res.stderr
+    _same_outputs(serial, out)
+    par = json.loads((out / "summary.json").read_text())["parallel"]
+    assert par["ranks"][0] * par["ranks"][1] == 2
+    assert 1.0 <= par["load_balance"] < 1.1
+
+
+@pytest.mark.parametrize("grid, words", [((3, 1), "is 3 blocks"), ((8, 1), "columns")])
+def test_a_bad_parallel_table_is_one_error_line_and_exit_2(tmp_path, grid, words):
+    """A process grid that does not multiply to the rank count, or that the grid cannot
+    hold: exit 2 on every rank (mpiexec returns the largest), one ``error:`` line."""
+    ranks = 2 if grid == (3, 1) else 8
+    res = _run(["run", str(_case(tmp_path, grid)), "--out", str(tmp_path / "o")], ranks)
+    assert res.returncode == 2, res.stderr
+    lines = [ln for ln in res.stderr.splitlines() if ln.startswith("error:")]
+    assert len(lines) == 1 and "parallel.ranks" in lines[0] and words in lines[0], res.stderr
+    assert "Traceback" not in res.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_debris_is_refused_clearly_under_mpi(tmp_path):
+    body = ('\n[[debris]]\nname = "log"\nshape = "cylinder"\nlength = 2.0\nradius = 0.2\n'
+            'density = 600.0\nx = 30.0\ny = 25.0\n')
+    res = _run(["run", str(_case(tmp_path, None, body)), "--out", str(tmp_path / "o")], 2)
+    assert res.returncode == 2
+    lines = [ln for ln in res.stderr.splitlines() if ln.startswith("error:")]
+    assert len(lines) == 1 and "debris" in lines[0], res.stderr
+
+
+def test_sigterm_to_mpiexec_stops_every_rank_after_the_same_step(tmp_path):
+    """SIGTERM to mpiexec: every rank stops after the same step, exit code 143, a readable
+    folder whose summary says what happened, no process left behind."""
+    import signal
+    import time
+
+    import xarray as xr
+
+    text = CASE.read_text(encoding="utf-8").replace("end = 6.0", "end = 3000.0")
+    case = tmp_path / "long.toml"
+    case.write_text(text.replace("output_interval = 2.0", "output_interval = 5.0"))
+    out = tmp_path / "out"
+    cmd = [_mpiexec(), "-n", "2", sys.executable, "-m", "flotsim", "run", str(case), "--out",
+           str(out), "--no-plots"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "NUMBA_NUM_THREADS": "1"})
+    try:
+        deadline = time.monotonic() + 300
+        while time.monotonic() < deadline and not (out / "gauges.csv").exists():
+            time.sleep(0.5)
+        time.sleep(3.0)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 143, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted" and "signal 15" in summary["interruption"]
+    with xr.open_dataset(out / "fields.nc") as ds:
+        assert ds.sizes["time"] >= 1
+    left = subprocess.run(["pgrep", "-f", str(case)], capture_output=True, text=True)
+    assert left.stdout.strip() == ""
