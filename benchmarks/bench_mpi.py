@@ -1,0 +1,131 @@
+"""Strong scaling of one run over MPI, and the halo exchange per step (prints figures).
+
+    python benchmarks/bench_mpi.py [--cells 1000 2000] [--steps 60]
+
+For each grid (``cells`` x ``cells``, a 2D dam break over a bed at +250 m, 1 m cells, no
+outputs) it runs ``flotsim run`` three ways on this machine and prints the median wall
+seconds per step of three runs:
+
+- 1 process x 1 Numba thread;
+- 2 processes (``mpiexec -n 2``) x 1 thread each;
+- 1 process x 2 threads,
+
+then the speed-up of 2 ranks over 1 and over 2 threads.  Last, under ``mpiexec -n 2``, the
+halo exchange alone (median microseconds and bytes a step) and a step, from which the README's
+scaling model is drawn.  Needs mpi4py and mpiexec (``pip install "flotsim[mpi]"``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import sysconfig
+import tempfile
+from pathlib import Path
+
+CASE = """
+name = "bench-mpi"
+[time]
+end = {end}
+cfl = 0.45
+[grid]
+x = [0.0, {n}.0]
+y = [0.0, {n}.0]
+cell_size = 1.0
+[bed]
+elevation = 250.0
+[[initial]]
+x = [0.0, {half}.0]
+level = 252.0
+[[initial]]
+x = [{half}.0, {n}.0]
+level = 250.5
+[output]
+fields = false
+maxima = false
+plots = false
+"""
+
+EXCHANGE = r"""
+import sys, time, numpy as np
+from flotsim.case.load import load_case
+from flotsim.parallel.comm import world
+from flotsim.parallel.build import build_window_flow
+comm = world()
+flow = build_window_flow(load_case(sys.argv[1]), comm)[0]
+dt = flow.max_time_step(0.45)
+for _ in range(3):
+    flow.time_step(dt)
+ex, st = [], []
+for _ in range(int(sys.argv[2])):
+    comm.Barrier(); t0 = time.perf_counter(); flow.exchange(); ex.append(time.perf_counter() - t0)
+    comm.Barrier(); t0 = time.perf_counter(); flow.time_step(dt); st.append(time.perf_counter() - t0)
+b = flow.block
+sent = sum(8 * 3 * (b.window_cols[1] - b.window_cols[0]) * 2 for _ in [0])
+if comm.rank == 0:
+    print(f"{np.median(ex) * 1e6:.0f} {np.median(st) * 1e3:.2f} {sent}")
+"""
+
+
+def mpiexec() -> str:
+    here = Path(sysconfig.get_path("scripts")) / "mpiexec"
+    found = str(here) if here.exists() else shutil.which("mpiexec")
+    if found is None:
+        raise SystemExit("no mpiexec: pip install 'flotsim[mpi]'")
+    return found
+
+
+def seconds_per_step(case: Path, ranks: int, threads: int, out: Path) -> float:
+    """Wall seconds per step of one ``flotsim run`` (from its summary.json)."""
+    cmd = [sys.executable, "-m", "flotsim", "run", str(case), "--out", str(out),
+           "--overwrite", "--quiet"]
+    if ranks > 1:
+        cmd = [mpiexec(), "-n", str(ranks), *cmd]
+    env = {**os.environ, "NUMBA_NUM_THREADS": str(threads)}
+    subprocess.run(cmd, check=True, env=env)
+    s = json.loads((out / "summary.json").read_text())
+    return s["wall_seconds"] / s["steps"]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cells", type=int, nargs="+", default=[1000, 2000])
+    ap.add_argument("--steps", type=int, default=60)
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args()
+    tmp = Path(tempfile.mkdtemp(prefix="bench-mpi-"))
+    print(f"machine: {os.cpu_count()} CPUs; medians of {args.repeats} runs")
+    print(f"{'cells':>10} {'1r x 1t ms':>11} {'2r x 1t ms':>11} {'1r x 2t ms':>11} "
+          f"{'2r/1r':>6} {'2r/2t':>6}")
+    for n in args.cells:
+        # about args.steps steps: dt = 0.45 dx / (sqrt(g 2 m) + u) ~ 0.08 s
+        case = tmp / f"case{n}.toml"
+        case.write_text(CASE.format(n=n, half=n // 2, end=0.075 * args.steps))
+        seconds_per_step(case, 1, 1, tmp / "warm")  # compile and cache
+        seconds_per_step(case, 2, 1, tmp / "warm")
+        runs = {k: [] for k in ("1x1", "2x1", "1x2")}
+        for _ in range(args.repeats):  # alternated, so drift hits all alike
+            runs["1x1"].append(seconds_per_step(case, 1, 1, tmp / "a"))
+            runs["2x1"].append(seconds_per_step(case, 2, 1, tmp / "b"))
+            runs["1x2"].append(seconds_per_step(case, 1, 2, tmp / "c"))
+        m = {k: statistics.median(v) * 1e3 for k, v in runs.items()}
+        print(f"{n * n:>10} {m['1x1']:>11.1f} {m['2x1']:>11.1f} {m['1x2']:>11.1f} "
+              f"{m['1x1'] / m['2x1']:>6.2f} {m['1x2'] / m['2x1']:>6.2f}")
+        script = tmp / "exchange.py"
+        script.write_text(EXCHANGE)
+        res = subprocess.run([mpiexec(), "-n", "2", sys.executable, str(script), str(case),
+                              "20"], capture_output=True, text=True, check=True,
+                             env={**os.environ, "NUMBA_NUM_THREADS": "1"})
+        us, step_ms, sent = res.stdout.split()
+        print(f"{'':>10} halo exchange {us} us a step ({int(sent) / 1e3:.0f} kB each way per "
+              f"neighbour), step {step_ms} ms on 2 ranks")
+    shutil.rmtree(tmp, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
