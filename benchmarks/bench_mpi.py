@@ -62,11 +62,16 @@ dt = flow.max_time_step(0.45)
 for _ in range(3):
     flow.time_step(dt)
 ex, st = [], []
+def timed(call):
+    comm.Barrier()
+    t0 = time.perf_counter()
+    call()
+    return time.perf_counter() - t0
 for _ in range(int(sys.argv[2])):
-    comm.Barrier(); t0 = time.perf_counter(); flow.exchange(); ex.append(time.perf_counter() - t0)
-    comm.Barrier(); t0 = time.perf_counter(); flow.time_step(dt); st.append(time.perf_counter() - t0)
+    ex.append(timed(flow.exchange))
+    st.append(timed(lambda: flow.time_step(dt)))
 b = flow.block
-sent = sum(8 * 3 * (b.window_cols[1] - b.window_cols[0]) * 2 for _ in [0])
+sent = 8 * 3 * (b.window_cols[1] - b.window_cols[0]) * 2  # 2 rows of 3 arrays
 if comm.rank == 0:
     print(f"{np.median(ex) * 1e6:.0f} {np.median(st) * 1e3:.2f} {sent}")
 """
