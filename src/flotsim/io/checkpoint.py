@@ -660,24 +660,32 @@ class Checkpointer:
 
 
 @contextlib.contextmanager
-def catch_signals(checkpointer: Checkpointer) -> Iterator[None]:
-    """Turn SIGINT and SIGTERM into a stop request of ``checkpointer`` for this block.
-
-    A second signal while the first is pending stops at once (``KeyboardInterrupt``).  Only
-    in the main thread (signals cannot be caught elsewhere); a no-op in other threads.
-    """
+def stop_signals(handler: Any) -> Iterator[None]:
+    """Call ``handler(signum, frame)`` on SIGINT and SIGTERM during the block (main thread
+    only: signals cannot be caught elsewhere; a no-op in other threads)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-
-    def handler(signum, frame):  # noqa: ARG001 - signal API
-        if checkpointer.stop_signal is not None:
-            raise KeyboardInterrupt
-        checkpointer.request_stop(signum)
-
     old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
         for s, h in old.items():
             signal.signal(s, h)
+
+
+@contextlib.contextmanager
+def catch_signals(checkpointer: Checkpointer) -> Iterator[None]:
+    """Turn SIGINT and SIGTERM into a stop request of ``checkpointer`` for this block.
+
+    A second signal while the first is pending stops at once (``KeyboardInterrupt``).  Only
+    in the main thread (signals cannot be caught elsewhere); a no-op in other threads.
+    """
+
+    def handler(signum, frame):  # noqa: ARG001 - signal API
+        if checkpointer.stop_signal is not None:
+            raise KeyboardInterrupt
+        checkpointer.request_stop(signum)
+
+    with stop_signals(handler):
+        yield

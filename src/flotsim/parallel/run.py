@@ -11,10 +11,7 @@ ranks before anything is written, so each rank ends with the same exit code and 
 
 from __future__ import annotations
 
-import signal
-import threading
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -49,22 +46,14 @@ class StopRequest:
     def __init__(self) -> None:
         self.signum = 0
 
-    @contextmanager
-    def catching(self) -> Iterator[None]:
-        """Record SIGINT and SIGTERM during the block (main thread only)."""
-        if threading.current_thread() is not threading.main_thread():
-            yield
-            return
+    def catching(self):
+        """Record SIGINT and SIGTERM during the block (a context manager)."""
+        from flotsim.io.checkpoint import stop_signals
 
         def handler(signum, frame):  # noqa: ARG001 - signal API
             self.signum = signum
 
-        old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
-        try:
-            yield
-        finally:
-            for s, h in old.items():
-                signal.signal(s, h)
+        return stop_signals(handler)
 
 
 def _refuse_unsupported(case: Case, resume: bool, checkpoint_every: float | None) -> None:
