@@ -165,8 +165,51 @@ def test_sigterm_to_mpiexec_stops_every_rank_after_the_same_step(tmp_path):
             proc.wait()
     assert proc.returncode == 143, err
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["status"] == "interrupted" and "signal 15" in summary["interruption"]
+    assert summary["status"] == "interrupted" and "SIGTERM" in summary["interruption"]
     with xr.open_dataset(out / "fields.nc") as ds:
         assert ds.sizes["time"] >= 1
     left = subprocess.run(["pgrep", "-f", str(case)], capture_output=True, text=True)
     assert left.stdout.strip() == ""
+
+
+def _interrupt_after_checkpoint(cmd: list[str], out: Path) -> subprocess.CompletedProcess:
+    """Start ``cmd``, send SIGTERM once it has written a checkpoint, and wait for it."""
+    import signal
+    import time
+
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "NUMBA_NUM_THREADS": "1"})
+    try:
+        deadline = time.monotonic() + 300
+        while time.monotonic() < deadline and not (out / "checkpoint.npz").exists():
+            time.sleep(0.2)
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGTERM)
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    return subprocess.CompletedProcess(cmd, proc.returncode, stdout, stderr)
+
+
+@pytest.mark.parametrize("ranks_before, ranks_after", [(2, 3), (2, 1)])
+def test_checkpoint_kill_and_resume_is_bitwise(tmp_path, ranks_before, ranks_after):
+    """A run over 2 processes stopped by SIGTERM after a checkpoint, resumed on 3 processes
+    or in one: every output is the uninterrupted serial run's, bit for bit (a checkpoint
+    over MPI is a serial checkpoint)."""
+    text = CASE.read_text(encoding="utf-8").replace("end = 6.0", "end = 60.0")
+    text = text.replace("output_interval = 2.0", "output_interval = 10.0")
+    case = tmp_path / "ck.toml"
+    case.write_text(text + "\n[output]\ncheckpoint_interval = 5.0\nplots = false\n")
+    whole, out = tmp_path / "whole", tmp_path / "out"
+    assert _run(["run", str(case), "--out", str(whole), "--quiet"], 1).returncode == 0
+    cmd = [_mpiexec(), "-n", str(ranks_before), sys.executable, "-m", "flotsim", "run",
+           str(case), "--out", str(out)]
+    res = _interrupt_after_checkpoint(cmd, out)
+    assert res.returncode == 143, res.stderr
+    assert "checkpoint written; resume with: mpiexec" in res.stderr
+    assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
+    res = _run(["run", str(case), "--out", str(out), "--resume", "--quiet"], ranks_after)
+    assert res.returncode == 0, res.stderr
+    _same_outputs(whole, out)

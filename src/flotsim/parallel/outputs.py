@@ -73,6 +73,30 @@ class Mirror:
         s.time, s.steps = f.time, f.steps
         s.boundary_outflow, s.clipped_volume = f.boundary_outflow, f.clipped_volume
         s.redone_steps = f.redone_steps
+        s._speed_ratio = f._speed_ratio
+
+    def scatter(self) -> None:
+        """The mirror's state (restored from a checkpoint) into every rank's window: level,
+        discharges and wall forces of the window (ghost ring included), clock, ledgers and
+        the wave-speed ratio of the next step."""
+        f = self.flow
+        cuts, scalars = None, None
+        if self.serial is not None:
+            s = self.serial
+            cuts = []
+            for b in self._blocks:
+                win = (slice(b.window_rows[0], b.window_rows[1] + 2),
+                       slice(b.window_cols[0], b.window_cols[1] + 2))
+                cuts.append(np.stack([a[win] for a in (s._eta, s._qx, s._qy, s._ws.wall_x,
+                                                       s._ws.wall_y)]))
+            scalars = (s.time, s.steps, s.boundary_outflow, s.clipped_volume,
+                       s.redone_steps, s._speed_ratio)
+        mine = self.comm.scatter(cuts, root=0)
+        scalars = self.comm.bcast(scalars, root=0)
+        for k, a in enumerate((f._eta, f._qx, f._qy, f._ws.wall_x, f._ws.wall_y)):
+            a[...] = mine[k]
+        (f.time, f.steps, f.boundary_outflow, f.clipped_volume, f.redone_steps,
+         f._speed_ratio) = scalars
 
     def cells(self, rows: np.ndarray, cols: np.ndarray) -> None:
         """The level and discharges of the interior cells ``(rows, cols)`` (the gauges) into
@@ -209,6 +233,12 @@ class GatheredMaxima:
         """Nothing: the window's step raises its maxima."""
 
     def close(self) -> None:
+        """Gather the maxima into rank 0's tracker, which writes ``maxima.nc``."""
+        self.gather()
+        GatheredOutput(self.inner, self.mirror, "clock", 0.0).close()
+
+    def gather(self) -> None:
+        """Every rank's owned maxima into the tracker of rank 0's output."""
         from flotsim.swe.maxima import TRACKED
 
         m = self.mirror
@@ -222,4 +252,19 @@ class GatheredMaxima:
                 cut = (slice(block.rows[0], block.rows[1]), slice(block.cols[0], block.cols[1]))
                 for k, name in enumerate(TRACKED):
                     arrays[name][cut] = part[k]
-        GatheredOutput(self.inner, m, "clock", 0.0).close()
+
+    def scatter(self) -> None:
+        """The maxima of rank 0's tracker (restored from a checkpoint) into every rank's
+        window tracker."""
+        from flotsim.swe.maxima import TRACKED
+
+        m = self.mirror
+        cuts = None
+        if self.inner is not None:
+            arrays = self.inner.tracker.arrays
+            cuts = [np.stack([arrays[name][b.window_rows[0]:b.window_rows[1],
+                                           b.window_cols[0]:b.window_cols[1]]
+                              for name in TRACKED]) for b in m._blocks]
+        mine = m.comm.scatter(cuts, root=0)
+        for k, name in enumerate(TRACKED):
+            self.tracker.arrays[name][...] = mine[k]

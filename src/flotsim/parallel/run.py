@@ -56,14 +56,11 @@ class StopRequest:
         return stop_signals(handler)
 
 
-def _refuse_unsupported(case: Case, resume: bool, checkpoint_every: float | None) -> None:
+def _refuse_unsupported(case: Case) -> None:
     """What a run over MPI cannot do yet, as ``error:`` lines naming the key."""
     if case.spec.debris or case.spec.debris_source:
         raise UserError(f"{case.source}: debris: bodies are not yet supported in a run over "
                         "MPI (issue 27); run this case in one process")
-    if resume or checkpoint_every is not None or case.spec.output.checkpoint_interval:
-        raise UserError(f"{case.source}: output.checkpoint_interval: checkpoints and "
-                        "--resume are not yet supported in a run over MPI (issue 27)")
     if case.spec.grid.y is None:
         raise UserError(f"{case.source}: grid.y: a 1D case runs in one process, not over "
                         "MPI")
@@ -90,7 +87,10 @@ def run_parallel(case: Case, out: Path | None, *, overwrite: bool = False,
     root = comm.rank == 0
 
     def setup():
-        _refuse_unsupported(case, resume, checkpoint_every)
+        _refuse_unsupported(case)
+        if checkpoint_every is not None and not checkpoint_every > 0:
+            raise UserError(f"--checkpoint-every must be a positive number of seconds, got "
+                            f"{checkpoint_every}")
         from flotsim.parallel.build import build_window_flow
 
         return build_window_flow(case, comm)
@@ -106,41 +106,52 @@ def run_parallel(case: Case, out: Path | None, *, overwrite: bool = False,
         nonlocal lock
         if not root:
             return None
+        from flotsim.api import _check_resume
         from flotsim.io.checkpoint import CHECKPOINT_NAME, RunLock
         from flotsim.io.outdir import prepare_output_dir
 
+        if resume and overwrite:
+            raise UserError("--resume and --overwrite exclude each other")
+        saved = _check_resume(case, target) if resume else None
         lock = RunLock(target)
         lock.check()
-        if not overwrite and (target / CHECKPOINT_NAME).is_file():
+        if not resume and not overwrite and (target / CHECKPOINT_NAME).is_file():
             raise UserError(f"output directory {target} holds the checkpoint of an unfinished "
-                            "run: replace it with --overwrite")
-        prepared = prepare_output_dir(target, overwrite)
+                            "run: continue it with --resume, or replace it with --overwrite")
+        if not resume:
+            prepare_output_dir(target, overwrite)
         lock.acquire()
-        return prepared
+        return saved
 
-    agree(comm, prepare)
+    saved = agree(comm, prepare)
     try:
-        return _run_ranks(case, flow, decomposition, target, comm, progress, plots)
+        return _run_ranks(case, flow, decomposition, target, comm, progress, plots, saved,
+                          checkpoint_every)
     finally:
         if lock is not None:
             lock.release()
 
 
 def _run_ranks(case: Case, flow: Any, decomposition: Any, out: Path, comm: Any,
-               progress: bool, plots: bool | None) -> Any:
-    """The run on every rank, into the prepared folder ``out``."""
+               progress: bool, plots: bool | None, saved: dict | None,
+               checkpoint_every: float | None) -> Any:
+    """The run on every rank, into the prepared folder ``out`` (a resume from the
+    checkpoint ``saved``, read on rank 0, when ``resume``)."""
     import json
 
     from flotsim.api import RunResult, _summary
     from flotsim.case.build import build_flow_model
     from flotsim.compiling import compile_ahead
+    from flotsim.io.checkpoint import Checkpointer, reopening
     from flotsim.io.tables import write_summary
     from flotsim.outputs import scheduled_outputs, step_observers
+    from flotsim.parallel.checkpoint import ParallelCheckpointer, restore
     from flotsim.parallel.outputs import GatheredMaxima, GatheredOutput, GatheredSeries, Mirror
     from flotsim.simulation import Simulation
 
     root = comm.rank == 0
     spec = case.spec
+    resume = comm.bcast(saved is not None, root=0)
     # the kernels compile once: rank 0 compiles (ahead, in parallel processes) while the
     # others wait, then every rank loads the same cache
     seconds = 0.0
@@ -153,27 +164,48 @@ def _run_ranks(case: Case, flow: Any, decomposition: Any, out: Path, comm: Any,
     def make_outputs():
         if not root:
             return [], []
+        if resume:
+            with reopening():
+                return (scheduled_outputs(case, serial, out),
+                        step_observers(case, serial, out))
         (out / "case.toml").write_text(case.text, encoding="utf-8")
         return scheduled_outputs(case, serial, out), step_observers(case, serial, out)
 
     inner, observers = agree(comm, make_outputs)
-    kinds = _output_kinds(case)
     if spec.structures:
         flow.update_diagnostics()
     outputs = []
-    for k, (need, interval, cells) in enumerate(kinds):
+    for k, (need, interval, cells) in enumerate(_output_kinds(case)):
         kind = GatheredOutput if need == "state" else GatheredSeries
         outputs.append(kind(inner[k] if root else None, mirror, need, interval, cells))
-    gathered_observers = []
+    maxima = None
     if spec.output.maxima:
-        gathered_observers.append(GatheredMaxima(observers[0] if root else None, mirror,
-                                                 spec.output.arrival_depth))
+        maxima = GatheredMaxima(observers[0] if root else None, mirror,
+                                spec.output.arrival_depth)
+    name = case.source.removeprefix("builtin:")
+    hint = f"mpiexec -n {comm.size} flotsim run {name} --out {out} --resume"
+    shadow = inner_ckpt = None
+    if root:
+        inner_ckpt = Checkpointer(out, case, interval=spec.output.checkpoint_interval,
+                                  every=checkpoint_every, resume_hint=hint)
+        shadow = Simulation(serial, spec.time.end, spec.time.cfl, inner,
+                            cells=serial.grid.cells, min_time_step=spec.time.min_time_step,
+                            progress=False, observers=observers)
+    enabled = bool(spec.output.checkpoint_interval or checkpoint_every)
+    ckpt = ParallelCheckpointer(mirror, maxima, inner_ckpt, shadow, enabled, hint)
     sim = Simulation(flow, spec.time.end, spec.time.cfl, outputs,
                      cells=flow.serial_grid.cells, min_time_step=spec.time.min_time_step,
-                     progress=progress and root, observers=gathered_observers)
+                     progress=progress and root, checkpointer=ckpt,
+                     observers=[maxima] if maxima is not None else [])
+    if resume:
+        restore(mirror, maxima, shadow, saved, sim)
+        initial_volume = saved["run"]["initial_volume"] if root else 0.0
+    else:
+        initial_volume = serial.volume if root else 0.0
+    if root:
+        inner_ckpt.run_state["initial_volume"] = initial_volume
     stop = StopRequest()
     flow.stop_request = stop
-    initial_volume = serial.volume if root else 0.0
     status_error: tuple[str, str] | None = None
     try:
         with stop.catching():
@@ -205,6 +237,7 @@ def _run_ranks(case: Case, flow: Any, decomposition: Any, out: Path, comm: Any,
             from flotsim.io.export import export_gis
 
             export_gis(out)
+
         result = RunResult(out=out, summary=json.loads((out / "summary.json").read_text()))
     comm.Barrier()
     return result

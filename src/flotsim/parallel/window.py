@@ -262,18 +262,12 @@ class WindowFlow(ShallowWaterModel):
         out[:, kernels.B_FIRST_BAD] = g[:, 4]
         return out
 
-    def time_step(self, dt: float):
-        """:meth:`ShallowWaterModel.time_step`; then, if any rank got SIGINT or SIGTERM
-        (agreed on in the step's reduction), every rank stops after this same step."""
-        stats = super().time_step(dt)
-        if self._stop_signal:
-            from flotsim.io.checkpoint import RunInterrupted
-
-            signum, self._stop_signal = self._stop_signal, 0
-            raise RunInterrupted(f"interrupted by signal {signum} at t = {self.time:.6g} s "
-                                 f"(all {self.comm.size} processes stopped after the same "
-                                 "step; outputs written so far are readable)", signum)
-        return stats
+    @property
+    def stop_agreed(self) -> int:
+        """The signal (SIGINT, SIGTERM) some rank got before the last step, agreed on by all
+        ranks in that step's reduction (0: none); the run loop's checkpointer stops every
+        rank after this same step (:mod:`flotsim.parallel.checkpoint`)."""
+        return self._stop_signal
 
     def _serial_flat(self, flat: int) -> float:
         """The serial padded grid's flat index of the window's padded cell ``flat``."""
