@@ -55,11 +55,11 @@ def test_blocks_tile_the_grid_and_their_windows_hold_the_halo():
 
 
 def test_the_chosen_grid_cuts_across_the_long_side():
-    weight = np.ones((64, 2048))
+    weight = np.ones((32, 4096))
     dec = choose_process_grid(weight, 4)
-    assert (dec.px, dec.py) == (4, 1)  # 4 x 1: halo 2 x 64 x 16 a block, not 2 x 2048 x 2
-    # a square: strips of rows, since a column cut carries a 16-column halo and a row cut a
-    # 2-row one (2 x 2 blocks: 4,640 halo cells a block; 1 x 4: at most 2,048)
+    assert (dec.px, dec.py) == (4, 1)  # 4 x 1: halo 2 x 32 x 32 a block, not 2 x 4096 x 2
+    # a square: strips of rows, since a column cut carries a 32-column halo and a row cut a
+    # 2-row one
     square = choose_process_grid(np.ones((512, 512)), 4)
     assert (square.px, square.py) == (1, 4)
     assert square.load_balance == pytest.approx(1.0)
@@ -80,7 +80,7 @@ def test_a_fixed_grid_must_multiply_to_the_ranks_and_fit():
     assert choose_process_grid(weight, 6, fixed=(3, 2)).summary()["ranks"] == [3, 2]
     with pytest.raises(CaseError, match=r"parallel.ranks: \[3, 2\] is 6 blocks.*4 processes"):
         choose_process_grid(weight, 4, fixed=(3, 2))
-    with pytest.raises(CaseError, match="parallel.ranks: 32 blocks along x need at least 512"):
+    with pytest.raises(CaseError, match="parallel.ranks: 32 blocks along x need at least 1024"):
         choose_process_grid(weight, 32, fixed=(32, 1))
     with pytest.raises(CaseError, match="cannot be cut into 64 blocks") as err:
         choose_process_grid(np.ones((10, 32)), 64)

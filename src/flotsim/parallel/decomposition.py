@@ -6,9 +6,10 @@ the cells of its block and steps them in its *window*: the block widened by the 
 inner sides (:data:`HALO_COLUMNS` columns, :data:`HALO_ROWS` rows), refreshed from the
 neighbours after every step.
 
-Column cuts fall on multiples of :data:`COLUMN_ALIGN` cells and the column halo is as wide:
-a window must start on such a column for its compiled row loops to give the serial run's bits
-(``docs/design/mpi-overlap-study.md``).  Row cuts are free.
+Column cuts fall on multiples of :data:`COLUMN_ALIGN` cells and the column halo is twice as
+wide: a window must start on such a column for its compiled row loops to give the serial
+run's bits, and a 16-column halo was not enough (``docs/design/mpi-overlap-study.md``).  Row
+cuts are free.
 
 The cuts balance the work, not the cells: a cell weighs ``1`` when it is wet or may be
 wetted, and :data:`DRY_WEIGHT` when it stays dry (dry rows and columns are skipped by the
@@ -30,7 +31,8 @@ __all__ = ["COLUMN_ALIGN", "DRY_WEIGHT", "HALO_COLUMNS", "HALO_ROWS", "Block",
 
 #: column cuts and window starts fall on multiples of this many cells
 COLUMN_ALIGN = 16
-#: width of the halo across a column cut (cells): one aligned group
+#: width of the halo across a column cut (cells): two aligned groups (one was not bitwise
+#: in the MPI runs, see docs/design/mpi-overlap-study.md)
 HALO_COLUMNS = 2 * COLUMN_ALIGN
 #: width of the halo across a row cut (cells): the stencil's reach in a step
 HALO_ROWS = 2
