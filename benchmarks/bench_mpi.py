@@ -10,7 +10,9 @@ seconds per step of three runs:
 - 2 processes (``mpiexec -n 2``) x 1 thread each;
 - 1 process x 2 threads,
 
-then the speed-up of 2 ranks over 1 and over 2 threads.  Last, under ``mpiexec -n 2``, the
+then the speed-up of 2 ranks over 1 and over 2 threads.  A step's time is the difference of
+a long and a short run over their difference in steps, which leaves out the one-off costs
+of a run (loading the compiled kernels, about a second).  Last, under ``mpiexec -n 2``, the
 halo exchange alone (median microseconds and bytes a step) and a step, from which the README's
 scaling model is drawn.  Needs mpi4py and mpiexec (``pip install "flotsim[mpi]"``).
 """
@@ -85,8 +87,8 @@ def mpiexec() -> str:
     return found
 
 
-def seconds_per_step(case: Path, ranks: int, threads: int, out: Path) -> float:
-    """Wall seconds per step of one ``flotsim run`` (from its summary.json)."""
+def run_figures(case: Path, ranks: int, threads: int, out: Path) -> tuple[float, int]:
+    """Wall seconds of the run loop and steps of one ``flotsim run`` (its summary.json)."""
     cmd = [sys.executable, "-m", "flotsim", "run", str(case), "--out", str(out),
            "--overwrite", "--quiet"]
     if ranks > 1:
@@ -94,7 +96,16 @@ def seconds_per_step(case: Path, ranks: int, threads: int, out: Path) -> float:
     env = {**os.environ, "NUMBA_NUM_THREADS": str(threads)}
     subprocess.run(cmd, check=True, env=env)
     s = json.loads((out / "summary.json").read_text())
-    return s["wall_seconds"] / s["steps"]
+    return s["wall_seconds"], s["steps"]
+
+
+def seconds_per_step(cases: tuple[Path, Path], ranks: int, threads: int, out: Path) -> float:
+    """Wall seconds a step, from a short and a long run of the same case: the difference
+    leaves out what a run loop costs once (loading the compiled kernels from the cache,
+    about a second, and the first time step)."""
+    w1, n1 = run_figures(cases[0], ranks, threads, out)
+    w2, n2 = run_figures(cases[1], ranks, threads, out)
+    return (w2 - w1) / (n2 - n1)
 
 
 def main() -> None:
@@ -111,8 +122,11 @@ def main() -> None:
         # about args.steps steps: dt = 0.45 dx / (sqrt(g 2 m) + u) ~ 0.08 s
         case = tmp / f"case{n}.toml"
         case.write_text(CASE.format(n=n, half=n // 2, end=0.075 * args.steps))
-        seconds_per_step(case, 1, 1, tmp / "warm")  # compile and cache
-        seconds_per_step(case, 2, 1, tmp / "warm")
+        short = tmp / f"short{n}.toml"
+        short.write_text(CASE.format(n=n, half=n // 2, end=0.075 * args.steps / 3))
+        run_figures(case, 1, 1, tmp / "warm")  # compile and cache
+        run_figures(case, 2, 1, tmp / "warm")
+        case = (short, case)
         runs = {k: [] for k in ("1x1", "2x1", "1x2")}
         for _ in range(args.repeats):  # alternated, so drift hits all alike
             runs["1x1"].append(seconds_per_step(case, 1, 1, tmp / "a"))
@@ -123,8 +137,8 @@ def main() -> None:
               f"{m['1x1'] / m['2x1']:>6.2f} {m['1x2'] / m['2x1']:>6.2f}")
         script = tmp / "exchange.py"
         script.write_text(EXCHANGE)
-        res = subprocess.run([mpiexec(), "-n", "2", sys.executable, str(script), str(case),
-                              "20"], capture_output=True, text=True, check=True,
+        res = subprocess.run([mpiexec(), "-n", "2", sys.executable, str(script),
+                              str(case[1]), "20"], capture_output=True, text=True, check=True,
                              env={**os.environ, "NUMBA_NUM_THREADS": "1"})
         us, step_ms, sent = res.stdout.split()
         print(f"{'':>10} halo exchange {us} us a step ({int(sent) / 1e3:.0f} kB each way per "

@@ -309,6 +309,13 @@ class CoupledModel(MomentumLedger, BodyModel):
         spread_counter_forces(force, self.bodies.active, self._entries,
                               self.flow.parameters.water_density, self._fa)
 
+    def _drying_shares(self) -> None:
+        """Each body's share of its counter-force that fell on cells the flow step dried,
+        into ``_lost_share``."""
+        b = self.bodies
+        dry = drying_shares if b.n >= PARALLEL_BODIES else drying_shares_serial
+        dry(self._fa, b.active, self._entries, self._lost_share)
+
     def compile_parts(self) -> list[CompilePart]:
         """Two groups of kernels to compile ahead, each in its own process
         (:mod:`flotsim.compiling`): the flow's step, and the debris' (forces, exchange,
@@ -361,9 +368,7 @@ class CoupledModel(MomentumLedger, BodyModel):
         t3 = clock()
         dried = np.zeros(2)
         if two_way:
-            fa = self._fa
-            dry = drying_shares if b.n >= PARALLEL_BODIES else drying_shares_serial
-            dry(fa, b.active, self._entries, self._lost_share)
+            self._drying_shares()
             if np.any(self._lost_share > 0.0):
                 cut = forces.force * self._lost_share[:, None]
                 dried = cut[b.active].sum(axis=0) * dt

@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 from flotsim.errors import CaseError
 
 __all__ = ["COLUMN_ALIGN", "DRY_WEIGHT", "HALO_COLUMNS", "HALO_ROWS", "Block",
-           "Decomposition", "choose_process_grid", "decompose", "split_axis", "work_weight"]
+           "Decomposition", "Halo", "choose_process_grid", "decompose", "split_axis", "work_weight"]
 
 #: column cuts and window starts fall on multiples of this many cells
 COLUMN_ALIGN = 16
@@ -154,19 +154,32 @@ def split_axis(weight: NDArray[np.float64], parts: int, align: int = 1,
     return np.array(cuts, dtype=np.int64)
 
 
-def _blocks(ny: int, nx: int, px: int, py: int, col_cuts, row_cuts) -> tuple[Block, ...]:
+@dataclass(frozen=True)
+class Halo:
+    """Widths of the halo (cells): ``columns`` across a column cut (a multiple of
+    :data:`COLUMN_ALIGN`), ``rows`` across a row cut.  Wider than the flow's stencil needs
+    when bodies must find the whole water under their footprints in a window
+    (:func:`flotsim.parallel.build.body_halo`)."""
+
+    columns: int = HALO_COLUMNS
+    rows: int = HALO_ROWS
+
+
+def _blocks(ny: int, nx: int, px: int, py: int, col_cuts, row_cuts,
+            halo: Halo) -> tuple[Block, ...]:
     out = []
     for iy in range(py):
         for ix in range(px):
             c0, c1 = int(col_cuts[ix]), int(col_cuts[ix + 1])
             r0, r1 = int(row_cuts[iy]), int(row_cuts[iy + 1])
-            wc = (max(c0 - HALO_COLUMNS, 0), min(c1 + HALO_COLUMNS, nx))
-            wr = (max(r0 - HALO_ROWS, 0), min(r1 + HALO_ROWS, ny))
+            wc = (max(c0 - halo.columns, 0), min(c1 + halo.columns, nx))
+            wr = (max(r0 - halo.rows, 0), min(r1 + halo.rows, ny))
             out.append(Block(iy * px + ix, ix, iy, (c0, c1), (r0, r1), wc, wr))
     return tuple(out)
 
 
-def decompose(weight: NDArray[np.float64], px: int, py: int) -> Decomposition:
+def decompose(weight: NDArray[np.float64], px: int, py: int,
+              halo: Halo | None = None) -> Decomposition:
     """The blocks of a ``px x py`` process grid over the cells of ``weight`` (shape
     (ny, nx), :func:`work_weight`): columns cut by the work of each column, then rows by
     the work of each row.
@@ -177,25 +190,27 @@ def decompose(weight: NDArray[np.float64], px: int, py: int) -> Decomposition:
         (key ``parallel.ranks``) If the grid is too small for that many blocks.
     """
     ny, nx = weight.shape
+    halo = halo or Halo()
     try:
-        col_cuts = split_axis(weight.sum(axis=0), px, COLUMN_ALIGN, HALO_COLUMNS)
+        col_cuts = split_axis(weight.sum(axis=0), px, COLUMN_ALIGN, halo.columns)
     except ValueError:
         raise CaseError(f"parallel.ranks: {px} blocks along x need at least "
-                        f"{px * HALO_COLUMNS} columns (cuts fall on multiples of "
+                        f"{px * halo.columns} columns (cuts fall on multiples of "
                         f"{COLUMN_ALIGN}); the grid has {nx}", key="parallel.ranks") from None
     try:
-        row_cuts = split_axis(weight.sum(axis=1), py, 1, HALO_ROWS)
+        row_cuts = split_axis(weight.sum(axis=1), py, 1, halo.rows)
     except ValueError:
         raise CaseError(f"parallel.ranks: {py} blocks along y need at least "
-                        f"{py * HALO_ROWS} rows; the grid has {ny}",
+                        f"{py * halo.rows} rows; the grid has {ny}",
                         key="parallel.ranks") from None
-    blocks = _blocks(ny, nx, px, py, col_cuts, row_cuts)
+    blocks = _blocks(ny, nx, px, py, col_cuts, row_cuts, halo)
     work = np.array([weight[b.rows[0]:b.rows[1], b.cols[0]:b.cols[1]].sum() for b in blocks])
     return Decomposition(px, py, blocks, work)
 
 
 def choose_process_grid(weight: NDArray[np.float64], ranks: int,
-                        fixed: tuple[int, int] | None = None) -> Decomposition:
+                        fixed: tuple[int, int] | None = None,
+                        halo: Halo | None = None) -> Decomposition:
     """The decomposition of ``weight`` (shape (ny, nx)) over ``ranks`` processes.
 
     ``fixed``: the case's ``[parallel] ranks = [px, py]``.  Otherwise every ``px x py =
@@ -218,20 +233,21 @@ def choose_process_grid(weight: NDArray[np.float64], ranks: int,
         if px < 1 or py < 1 or px * py != ranks:
             raise CaseError(f"parallel.ranks: [{px}, {py}] is {px * py} blocks, but the run "
                             f"has {ranks} processes", key="parallel.ranks")
-        return decompose(weight, px, py)
+        return decompose(weight, px, py, halo)
     best: tuple[float, int, Decomposition] | None = None
     for px in range(1, ranks + 1):
         if ranks % px:
             continue
         try:
-            dec = decompose(weight, px, ranks // px)
+            dec = decompose(weight, px, ranks // px, halo)
         except CaseError:
             continue
         cost = max(w + b.halo_cells for w, b in zip(dec.work, dec.blocks, strict=True))
         if best is None or cost < best[0]:
             best = (cost, px, dec)
     if best is None:
+        h = halo or Halo()
         raise CaseError(f"parallel.ranks: a {ny} x {nx} grid cannot be cut into {ranks} "
-                        f"blocks of at least {HALO_ROWS} rows and {HALO_COLUMNS} columns",
+                        f"blocks of at least {h.rows} rows and {h.columns} columns",
                         key="parallel.ranks")
     return best[2]

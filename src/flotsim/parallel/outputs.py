@@ -18,7 +18,7 @@ import numpy as np
 
 from flotsim.parallel.window import WindowFlow
 
-__all__ = ["GatheredMaxima", "GatheredOutput", "GatheredSeries", "Mirror"]
+__all__ = ["GatheredMaxima", "GatheredOutput", "GatheredSeries", "Mirror", "MirrorModel"]
 
 
 class Mirror:
@@ -35,6 +35,8 @@ class Mirror:
     def __init__(self, flow: WindowFlow, serial: Any):
         self.flow = flow
         self.serial = serial
+        #: what rank 0's outputs are handed: the mirror, or a MirrorModel with the bodies
+        self.view = serial
         self.comm = flow.comm
         b = flow.block
         (c0, _), (r0, _) = b.window_cols, b.window_rows
@@ -196,7 +198,7 @@ class GatheredOutput:
     def write(self, model: Any) -> None:
         """Refresh the mirror, then ``inner.write(mirror)`` on rank 0."""
         self._refresh()
-        self._agree(lambda: self.inner.write(self.mirror.serial))
+        self._agree(lambda: self.inner.write(self.mirror.view))
 
     def close(self) -> None:
         """``inner.close()`` on rank 0."""
@@ -210,7 +212,7 @@ class GatheredSeries(GatheredOutput):
     def sample(self, model: Any) -> Any:
         """Refresh the mirror, then ``inner.sample(mirror)`` on rank 0."""
         self._refresh()
-        return self._agree(lambda: self.inner.sample(self.mirror.serial))
+        return self._agree(lambda: self.inner.sample(self.mirror.view))
 
     def record(self, time: float, before: Any, after: Any, weight: float) -> None:
         """``inner.record(...)`` on rank 0."""
@@ -268,3 +270,55 @@ class GatheredMaxima:
         mine = m.comm.scatter(cuts, root=0)
         for k, name in enumerate(TRACKED):
             self.tracker.arrays[name][...] = mine[k]
+
+
+class MirrorModel:
+    """What rank 0's outputs read of a run with bodies: the flow from the mirror, the bodies
+    (the same on every rank) from rank 0's own :class:`~flotsim.parallel.debris.
+    WindowCoupled`."""
+
+    def __init__(self, serial: Any, model: Any):
+        self.flow = serial
+        self._model = model
+
+    @property
+    def time(self) -> float:
+        return self.flow.time
+
+    @property
+    def grid(self) -> Any:
+        return self.flow.grid
+
+    @property
+    def bodies(self) -> Any:
+        return self._model.bodies
+
+    @property
+    def body_names(self) -> list[str]:
+        return self._model.body_names
+
+    @property
+    def pending_impacts(self) -> list:
+        return self._model.pending_impacts
+
+    @pending_impacts.setter
+    def pending_impacts(self, value: list) -> None:
+        self._model.pending_impacts = value
+
+    def body_static(self) -> dict:
+        return self._model.body_static()
+
+    def body_fields(self) -> dict:
+        return self._model.body_fields()
+
+    def diagnostics(self) -> Any:
+        return self._model.diagnostics()
+
+    def structure_contact_forces(self) -> np.ndarray:
+        return self._model.structure_contact_forces()
+
+    def open_impacts(self) -> list:
+        return self._model.open_impacts()
+
+    def summary(self) -> dict:
+        return self._model.summary()

@@ -19,7 +19,7 @@ from flotsim.case.load import Case
 from flotsim.errors import BlowUpError, UserError
 from flotsim.io.checkpoint import RunInterrupted
 
-__all__ = ["StopRequest", "agree", "run_parallel"]
+__all__ = ["StopRequest", "agree", "idle_barrier", "run_parallel"]
 
 
 def agree(comm: Any, call: Callable[[], Any]) -> Any:
@@ -40,6 +40,16 @@ def agree(comm: Any, call: Callable[[], Any]) -> Any:
     return result
 
 
+def idle_barrier(comm: Any, poll: float = 0.05) -> None:
+    """A barrier that sleeps while it waits: an MPI barrier polls, and ranks spinning on
+    the cores rank 0 compiles on would slow its compiling several times over."""
+    import time
+
+    request = comm.Ibarrier()
+    while not request.Test():
+        time.sleep(poll)
+
+
 class StopRequest:
     """SIGINT / SIGTERM received by this rank, to be agreed on at the next step."""
 
@@ -58,9 +68,6 @@ class StopRequest:
 
 def _refuse_unsupported(case: Case) -> None:
     """What a run over MPI cannot do yet, as ``error:`` lines naming the key."""
-    if case.spec.debris or case.spec.debris_source:
-        raise UserError(f"{case.source}: debris: bodies are not yet supported in a run over "
-                        "MPI (issue 27); run this case in one process")
     if case.spec.grid.y is None:
         raise UserError(f"{case.source}: grid.y: a 1D case runs in one process, not over "
                         "MPI")
@@ -88,6 +95,10 @@ def run_parallel(case: Case, out: Path | None, *, overwrite: bool = False,
 
     def setup():
         _refuse_unsupported(case)
+        if case.spec.debris and (resume or checkpoint_every is not None
+                                 or case.spec.output.checkpoint_interval):
+            raise UserError(f"{case.source}: output.checkpoint_interval: checkpoints of a "
+                            "run with debris are not yet supported over MPI (issue 27)")
         if checkpoint_every is not None and not checkpoint_every > 0:
             raise UserError(f"--checkpoint-every must be a positive number of seconds, got "
                             f"{checkpoint_every}")
@@ -95,7 +106,10 @@ def run_parallel(case: Case, out: Path | None, *, overwrite: bool = False,
 
         return build_window_flow(case, comm)
 
-    flow, decomposition, _, _ = agree(comm, setup)
+    flow, decomposition, parts, _ = agree(comm, setup)
+    from flotsim.parallel.build import build_window_model
+
+    model = agree(comm, lambda: build_window_model(case, flow, parts))
     if out is None:
         raise UserError("a run over MPI needs --out: every rank must write into the same "
                         "folder")
@@ -125,14 +139,14 @@ def run_parallel(case: Case, out: Path | None, *, overwrite: bool = False,
 
     saved = agree(comm, prepare)
     try:
-        return _run_ranks(case, flow, decomposition, target, comm, progress, plots, saved,
-                          checkpoint_every)
+        return _run_ranks(case, model, decomposition, parts, target, comm, progress, plots,
+                          saved, checkpoint_every)
     finally:
         if lock is not None:
             lock.release()
 
 
-def _run_ranks(case: Case, flow: Any, decomposition: Any, out: Path, comm: Any,
+def _run_ranks(case: Case, model: Any, decomposition: Any, parts: Any, out: Path, comm: Any,
                progress: bool, plots: bool | None, saved: dict | None,
                checkpoint_every: float | None) -> Any:
     """The run on every rank, into the prepared folder ``out`` (a resume from the
@@ -141,35 +155,50 @@ def _run_ranks(case: Case, flow: Any, decomposition: Any, out: Path, comm: Any,
 
     from flotsim.api import RunResult, _summary
     from flotsim.case.build import build_flow_model
-    from flotsim.compiling import compile_ahead
     from flotsim.io.checkpoint import Checkpointer, reopening
     from flotsim.io.tables import write_summary
     from flotsim.outputs import scheduled_outputs, step_observers
     from flotsim.parallel.checkpoint import ParallelCheckpointer, restore
-    from flotsim.parallel.outputs import GatheredMaxima, GatheredOutput, GatheredSeries, Mirror
+    from flotsim.parallel.outputs import (
+        GatheredMaxima,
+        GatheredOutput,
+        GatheredSeries,
+        Mirror,
+        MirrorModel,
+    )
     from flotsim.simulation import Simulation
 
     root = comm.rank == 0
     spec = case.spec
+    flow = model.flow
     resume = comm.bcast(saved is not None, root=0)
     # the kernels compile once: rank 0 compiles (ahead, in parallel processes) while the
     # others wait, then every rank loads the same cache
     seconds = 0.0
     if root:
-        seconds = compile_ahead(flow.compile_parts())["seconds"]
-    comm.Barrier()
+        import time
+
+        from flotsim.parallel.build import warm_up_kernels
+
+        start = time.perf_counter()
+        warm_up_kernels(parts)
+        seconds = time.perf_counter() - start
+    idle_barrier(comm)
     serial = build_flow_model(case) if root else None
     mirror = Mirror(flow, serial)
+    # what rank 0's outputs read: the mirror, and the bodies of its own model
+    view = (serial if model is flow else MirrorModel(serial, model)) if root else None
+    mirror.view = view
 
     def make_outputs():
         if not root:
             return [], []
         if resume:
             with reopening():
-                return (scheduled_outputs(case, serial, out),
-                        step_observers(case, serial, out))
+                return (scheduled_outputs(case, view, out),
+                        step_observers(case, view, out))
         (out / "case.toml").write_text(case.text, encoding="utf-8")
-        return scheduled_outputs(case, serial, out), step_observers(case, serial, out)
+        return scheduled_outputs(case, view, out), step_observers(case, view, out)
 
     inner, observers = agree(comm, make_outputs)
     if spec.structures:
@@ -193,7 +222,7 @@ def _run_ranks(case: Case, flow: Any, decomposition: Any, out: Path, comm: Any,
                             progress=False, observers=observers)
     enabled = bool(spec.output.checkpoint_interval or checkpoint_every)
     ckpt = ParallelCheckpointer(mirror, maxima, inner_ckpt, shadow, enabled, hint)
-    sim = Simulation(flow, spec.time.end, spec.time.cfl, outputs,
+    sim = Simulation(model, spec.time.end, spec.time.cfl, outputs,
                      cells=flow.serial_grid.cells, min_time_step=spec.time.min_time_step,
                      progress=progress and root, checkpointer=ckpt,
                      observers=[maxima] if maxima is not None else [])
@@ -219,7 +248,7 @@ def _run_ranks(case: Case, flow: Any, decomposition: Any, out: Path, comm: Any,
     finally:
         mirror.state()
         if root:
-            summary = _summary(case, sim, serial, initial_volume, serial, seconds)
+            summary = _summary(case, sim, serial, initial_volume, view, seconds)
             if status_error is not None:
                 summary[status_error[0]] = status_error[1]
             summary["parallel"] = {**decomposition.summary(), "processes": comm.size,
@@ -263,4 +292,6 @@ def _output_kinds(case: Case) -> list[tuple[str, float, Any]]:
         kinds.append(("walls", spec.time.gauge_interval, None))
     if spec.output.fields:
         kinds.append(("state", spec.time.output_interval or spec.time.end / 10.0, None))
+    if spec.debris:  # debris.csv and impacts.csv: the bodies are on every rank
+        kinds += [("clock", spec.time.gauge_interval, None)] * 2
     return kinds
