@@ -127,13 +127,55 @@ def test_a_bad_parallel_table_is_one_error_line_and_exit_2(tmp_path, grid, words
     assert not (tmp_path / "o").exists()
 
 
-def test_debris_is_refused_clearly_under_mpi(tmp_path):
-    body = ('\n[[debris]]\nname = "log"\nshape = "cylinder"\nlength = 2.0\nradius = 0.2\n'
-            'density = 600.0\nx = 30.0\ny = 25.0\n')
-    res = _run(["run", str(_case(tmp_path, None, body)), "--out", str(tmp_path / "o")], 2)
-    assert res.returncode == 2
-    lines = [ln for ln in res.stderr.splitlines() if ln.startswith("error:")]
-    assert len(lines) == 1 and "debris" in lines[0], res.stderr
+LOGS = Path(__file__).with_name("mpi_logs.toml")
+
+
+@pytest.fixture(scope="module")
+def serial_logs(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("serial_logs") / "out"
+    res = _run(["run", str(LOGS), "--out", str(out), "--no-plots", "--quiet"], 1)
+    assert res.returncode == 0, res.stderr
+    return out
+
+
+def _scaled_difference(a: np.ndarray, b: np.ndarray) -> float:
+    """Largest difference over the largest magnitude of ``a``."""
+    scale = float(np.nanmax(np.abs(a))) or 1.0
+    return float(np.nanmax(np.abs(a - b))) / scale
+
+
+@pytest.mark.parametrize("ranks, grid", [(2, (2, 1)), (2, (1, 2)), (4, (2, 2))])
+def test_debris_is_the_serial_runs_to_round_off(serial_logs, tmp_path, ranks, grid):
+    """48 logs carried by a dam break on a bed at -30 m across the rank edges (a cut at the
+    dam, x = 8 m, and one along the flume): every body state in ``fields.nc`` and
+    ``debris.csv`` within 1e-12 of the serial run's (relative to the largest value), the
+    flow too, mass to round-off and the momentum ledger closed as in the serial run."""
+    import pandas as pd
+    import xarray as xr
+
+    out = tmp_path / "out"
+    text = LOGS.read_text(encoding="utf-8") + f"\n[parallel]\nranks = [{grid[0]}, {grid[1]}]\n"
+    case = tmp_path / "logs.toml"
+    case.write_text(text, encoding="utf-8")
+    res = _run(["run", str(case), "--out", str(out), "--no-plots", "--quiet"], ranks)
+    assert res.returncode == 0, res.stderr
+    with xr.open_dataset(serial_logs / "fields.nc") as x, xr.open_dataset(out / "fields.nc") as y:
+        moved = float(np.max(x["body_x"].values[-1] - x["body_x"].values[0]))
+        assert moved > 3.0  # the logs crossed the cut at x = 8 m
+        for var in x.data_vars:
+            if x[var].dtype.kind == "f":
+                assert _scaled_difference(x[var].values, y[var].values) <= 1e-12, var
+    a, b = pd.read_csv(serial_logs / "debris.csv"), pd.read_csv(out / "debris.csv")
+    assert list(a.body) == list(b.body)
+    for col in ("x", "y", "u", "v", "omega", "draft"):
+        assert _scaled_difference(a[col].to_numpy(), b[col].to_numpy()) <= 1e-9, col
+    sa = json.loads((serial_logs / "summary.json").read_text())
+    sb = json.loads((out / "summary.json").read_text())
+    assert sb["relative_mass_error"] < 1e-13
+    la, lb = sa["debris_momentum_ledger"], sb["debris_momentum_ledger"]
+    assert lb["relative_exchange_residual"] <= 1e-12
+    for key in ("fluid_impulse_on_bodies", "body_momentum_change", "impulse_received_by_flow"):
+        assert np.allclose(la[key], lb[key], rtol=1e-12, atol=1e-12 * abs(la[key][0])), key
 
 
 def test_sigterm_to_mpiexec_stops_every_rank_after_the_same_step(tmp_path):
