@@ -54,16 +54,18 @@ def test_blocks_tile_the_grid_and_their_windows_hold_the_halo():
     assert 1.0 <= dec.load_balance < 1.15
 
 
-def test_the_chosen_grid_cuts_across_the_long_side():
-    weight = np.ones((32, 4096))
-    dec = choose_process_grid(weight, 4)
-    assert (dec.px, dec.py) == (4, 1)  # 4 x 1: halo 2 x 32 x 32 a block, not 2 x 4096 x 2
-    # a square: strips of rows, since a column cut carries a 32-column halo and a row cut a
-    # 2-row one
+def test_the_chosen_grid_is_strips_of_rows_where_the_rows_allow():
+    # strips of rows whenever each can hold the 2-row halo (the windows keep the serial
+    # row length), even where column cuts would carry less halo
+    long = choose_process_grid(np.ones((32, 4096)), 4)
+    assert (long.px, long.py) == (1, 4)
     square = choose_process_grid(np.ones((512, 512)), 4)
     assert (square.px, square.py) == (1, 4)
     assert square.load_balance == pytest.approx(1.0)
     assert max(b.halo_cells for b in square.blocks) == 2 * HALO_ROWS * 512
+    # too few rows for 4 strips: the least work + halo among the other grids
+    flat = choose_process_grid(np.ones((6, 4096)), 4)
+    assert (flat.px, flat.py) == (4, 1)
 
 
 def test_dry_land_weighs_less_so_the_wet_side_is_cut_into_smaller_blocks():

@@ -255,3 +255,31 @@ def test_checkpoint_kill_and_resume_is_bitwise(tmp_path, ranks_before, ranks_aft
     res = _run(["run", str(case), "--out", str(out), "--resume", "--quiet"], ranks_after)
     assert res.returncode == 0, res.stderr
     _same_outputs(whole, out)
+
+
+def test_valley_with_100_cars_on_strips_is_the_serial_run(tmp_path):
+    """The valley flood (a bed from +256 m down to +250 m, a reservoir released onto 100
+    parked cars that float, collide and ground) on 2 ranks, in the strips of rows flotsim
+    chooses: the cars' states and the flow are the serial run's (to 1e-12 of the largest
+    value; bitwise in the runs so far), mass to round-off, the momentum ledger closed."""
+    import xarray as xr
+
+    from flotsim.scenarios.valley import ValleyFlood
+
+    case = ValleyFlood(cars=100).write_case(tmp_path / "valley", end=30.0)
+    one, two = tmp_path / "one", tmp_path / "two"
+    assert _run(["run", str(case), "--out", str(one), "--no-plots", "--quiet"], 1).returncode == 0
+    res = _run(["run", str(case), "--out", str(two), "--no-plots", "--quiet"], 2)
+    assert res.returncode == 0, res.stderr
+    with xr.open_dataset(one / "fields.nc") as x, xr.open_dataset(two / "fields.nc") as y:
+        assert float(np.nanmax(np.abs(x["body_u"].values[-1]))) > 1.0  # the cars moved
+        for var in x.data_vars:
+            if x[var].dtype.kind == "f":
+                assert _scaled_difference(x[var].values, y[var].values) <= 1e-12, var
+    sa = json.loads((one / "summary.json").read_text())
+    sb = json.loads((two / "summary.json").read_text())
+    assert sb["parallel"]["ranks"] == [1, 2]
+    assert sb["relative_mass_error"] < 1e-13
+    assert sb["debris_momentum_ledger"]["relative_exchange_residual"] <= 1e-12
+    assert sa["debris_momentum_ledger"]["body_momentum_change"] == pytest.approx(
+        sb["debris_momentum_ledger"]["body_momentum_change"], rel=1e-12)

@@ -68,13 +68,18 @@ def bilinear_stencil(flow, px, py):
     """The bilinear stencil around point ``(px, py)`` (m) on the grid of ``flow``:
     ``(ia, ib, ja, jb, wa, wb, va, vb)``, the interior columns and rows of the surrounding
     cell centres and their weights along x and y (:func:`axis_weights`; one row of weight 1
-    in 1D).  Corner ``c`` of it is :func:`bilinear_corner`."""
-    ia, ib, wa, wb = axis_weights(px, flow.x0, flow.dx, flow.nx)
+    in 1D).  Corner ``c`` of it is :func:`bilinear_corner`.  The cells are found on the
+    whole grid and returned in ``flow``'s arrays (a window's under MPI: ``flow.col0``,
+    ``row0``)."""
+    ia, ib, wa, wb = axis_weights(px, flow.x0, flow.dx, flow.nx_all)
     if flow.one_dimensional:
         ja, jb, va, vb = 0, 0, 1.0, 0.0
     else:
-        ja, jb, va, vb = axis_weights(py, flow.y0, flow.dy, flow.ny)
-    return ia, ib, ja, jb, wa, wb, va, vb
+        ja, jb, va, vb = axis_weights(py, flow.y0, flow.dy, flow.ny_all)
+        ja -= flow.row0
+        jb -= flow.row0
+    # the whole grid's cells, then the window's (flow.col0, row0: 0 in one process)
+    return ia - flow.col0, ib - flow.col0, ja, jb, wa, wb, va, vb
 
 
 @njit(inline="always", **COMPILE)

@@ -79,11 +79,18 @@ def body_box(flow, bodies, i):
         ex = 0.5 * (length * ca + width * sa)
         ey = 0.5 * (length * sa + width * ca)
         radius = 0.5 * math.sqrt(length * length + width * width)
-    i0, i1 = _axis_range(bodies.x[i], ex, flow.x0, flow.dx, flow.nx)
+    i0, i1 = _axis_range(bodies.x[i], ex, flow.x0, flow.dx, flow.nx_all)
     if flow.one_dimensional:
         j0, j1 = 0, 0
     else:
-        j0, j1 = _axis_range(bodies.y[i], ey, flow.y0, flow.dy, flow.ny)
+        j0, j1 = _axis_range(bodies.y[i], ey, flow.y0, flow.dy, flow.ny_all)
+        j0 -= flow.row0
+        j1 -= flow.row0
+    # the whole grid's cells in flow's arrays (a window's under MPI), clipped to them
+    i0 = min(max(i0 - flow.col0, 0), flow.nx - 1)
+    i1 = min(max(i1 - flow.col0, 0), flow.nx - 1)
+    j0 = min(max(j0, 0), flow.ny - 1)
+    j1 = min(max(j1, 0), flow.ny - 1)
     return j0 + 1, j1 + 1, i0 + 1, i1 + 1, radius
 
 

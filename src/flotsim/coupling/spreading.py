@@ -176,7 +176,7 @@ def _body_bands(flow, bodies, counts, n_bands, band, bound, skip):
         if flow.one_dimensional:
             lo, hi = 0, 0
         else:
-            fy = (bodies.y[i] - flow.y0) / flow.dy - 0.5
+            fy = (bodies.y[i] - flow.y0) / flow.dy - 0.5 - flow.row0
             lo = int(math.floor(fy - r / flow.dy)) - 2
             hi = int(math.floor(fy + r / flow.dy)) + 3
             lo = min(max(lo, 0), ny - 1)

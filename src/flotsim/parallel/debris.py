@@ -125,7 +125,11 @@ class WindowCoupled(CoupledModel):
     # ------------------------------------------------------------------ the step
     def _exchange_pass(self, dt: float) -> FluidForces:
         """The pass over the bodies reaching this rank (the others are left out as if
-        inactive), then every body's results from its owner."""
+        inactive), then every body's results from its owner.  The halo is refreshed first:
+        a footprint reaching into it must find the neighbours' water, not the window's own
+        step of it, which lacks the counter-forces of the bodies out of this rank's
+        reach."""
+        self.flow.exchange()
         from numba import get_num_threads
 
         from flotsim.coupling.forces import as_fluid_forces
@@ -135,11 +139,15 @@ class WindowCoupled(CoupledModel):
         out = force_outputs(b.n)
         law = force_law(self.params.face_samples, p.water_density, p.gravity,
                         self.params.beta, self.params.dynamic_coefficient, dt)
-        local = body_arrays(b)._replace(active=self._reaching())
+        reaching = self._reaching()
+        local = body_arrays(b)._replace(active=reaching)
         self._n_touched = self._pass_kernel()(self._fa, local, self._counts, self._h_wet,
                                               self._entries, self._sleep_speed, law,
                                               self.params.two_way, self._inv_water,
                                               self._asleep, out, get_num_threads())
+        # the pass leaves the bodies it skips alone: those out of reach now spread nothing
+        # here (their entries are of an earlier step, when they were in reach)
+        self._count[~reaching] = 0
         self._from_owners([out.force, out.torque, out.dynamic, out.bed_load, out.grounded,
                            out.immersion, out.depth, self._water, self._inv_water,
                            self._asleep])
@@ -148,5 +156,23 @@ class WindowCoupled(CoupledModel):
     def _drying_shares(self) -> None:
         """:meth:`CoupledModel._drying_shares` of the bodies reaching this rank, then every
         body's share from its owner."""
+        self.flow.exchange()  # the cells under a footprint after the step, as for the pass
         super()._drying_shares()
         self._from_owners([self._lost_share])
+
+    # ------------------------------------------------------------------ outputs
+    def gather_diagnostics(self) -> None:
+        """:meth:`CoupledModel.diagnostics` of the current state, collectively: each rank
+        computes its own bodies' (over its window), then every rank gets every body's from
+        its owner, cached for the outputs."""
+        b = self.bodies
+        active = b.active.copy()
+        b.active[:] = active & (self._owners() == self.comm.rank)
+        try:
+            d = self.fluid_forces(0.0)
+        finally:
+            b.active[:] = active
+        self._from_owners([d.force, d.torque, d.bed_load, d.grounded, d.immersion, d.depth,
+                           d.dynamic])
+        self._diag = d
+        self._diag_key = (self.flow.steps, self.flow.time)

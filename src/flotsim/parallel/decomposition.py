@@ -213,10 +213,11 @@ def choose_process_grid(weight: NDArray[np.float64], ranks: int,
                         halo: Halo | None = None) -> Decomposition:
     """The decomposition of ``weight`` (shape (ny, nx)) over ``ranks`` processes.
 
-    ``fixed``: the case's ``[parallel] ranks = [px, py]``.  Otherwise every ``px x py =
-    ranks`` that fits the grid is tried and the one whose largest ``work + halo`` (the halo
-    cells count as work: each is copied in and out every step) is smallest is kept; ties go
-    to fewer blocks along x (longer rows for the row loops).
+    ``fixed``: the case's ``[parallel] ranks = [px, py]``.  Otherwise strips of rows
+    (``1 x ranks``) when the grid has the rows for them: a window with the serial row length
+    has kept every MPI run tried bitwise.  Else every ``px x py = ranks`` that fits the grid
+    is tried and the one whose largest ``work + halo`` (the halo cells count as work: each is
+    copied in and out every step) is smallest is kept; ties go to fewer blocks along x.
 
     Raises
     ------
@@ -234,8 +235,15 @@ def choose_process_grid(weight: NDArray[np.float64], ranks: int,
             raise CaseError(f"parallel.ranks: [{px}, {py}] is {px * py} blocks, but the run "
                             f"has {ranks} processes", key="parallel.ranks")
         return decompose(weight, px, py, halo)
+    try:
+        # strips of rows first: every window then has the serial row length, which every
+        # MPI run tried has kept bitwise; column cuts are bitwise in most runs but not all
+        # (docs/design/mpi-overlap-study.md)
+        return decompose(weight, 1, ranks, halo)
+    except CaseError:
+        pass
     best: tuple[float, int, Decomposition] | None = None
-    for px in range(1, ranks + 1):
+    for px in range(2, ranks + 1):
         if ranks % px:
             continue
         try:

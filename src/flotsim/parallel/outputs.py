@@ -37,6 +37,8 @@ class Mirror:
         self.serial = serial
         #: what rank 0's outputs are handed: the mirror, or a MirrorModel with the bodies
         self.view = serial
+        #: the rank's model with bodies (WindowCoupled), None for the flow alone
+        self.coupled: Any = None
         self.comm = flow.comm
         b = flow.block
         (c0, _), (r0, _) = b.window_cols, b.window_rows
@@ -179,6 +181,8 @@ class GatheredOutput:
             m.state()
         else:
             m.clock()
+        if self.need in ("state", "bodies") and m.coupled is not None:
+            m.coupled.gather_diagnostics()
 
     def _agree(self, call) -> Any:
         """``call()`` on rank 0; its failure is raised on every rank."""

@@ -189,6 +189,7 @@ def _run_ranks(case: Case, model: Any, decomposition: Any, parts: Any, out: Path
     # what rank 0's outputs read: the mirror, and the bodies of its own model
     view = (serial if model is flow else MirrorModel(serial, model)) if root else None
     mirror.view = view
+    mirror.coupled = None if model is flow else model
 
     def make_outputs():
         if not root:
@@ -292,6 +293,7 @@ def _output_kinds(case: Case) -> list[tuple[str, float, Any]]:
         kinds.append(("walls", spec.time.gauge_interval, None))
     if spec.output.fields:
         kinds.append(("state", spec.time.output_interval or spec.time.end / 10.0, None))
-    if spec.debris:  # debris.csv and impacts.csv: the bodies are on every rank
-        kinds += [("clock", spec.time.gauge_interval, None)] * 2
+    if spec.debris:  # debris.csv (the bodies' diagnostics gathered) and impacts.csv
+        kinds += [("bodies", spec.time.gauge_interval, None),
+                  ("clock", spec.time.gauge_interval, None)]
     return kinds

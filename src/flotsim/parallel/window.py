@@ -142,6 +142,8 @@ class WindowFlow(ShallowWaterModel):
         #: agreed on by all ranks in each step's reduction
         self.stop_request: Any = None
         self._stop_signal = 0
+        #: whether the halo holds the neighbours' values of the current state
+        self._fresh = True  # the initial state is cut from the serial one, halo included
 
     # ------------------------------------------------------------------ set-up
     def _window_conditions(self, parts: FlowParts, real: dict[str, bool], nx: int,
@@ -202,9 +204,11 @@ class WindowFlow(ShallowWaterModel):
 
     def exchange(self) -> None:
         """Overwrite the halo with the neighbours' values of level and discharges: along x
-        (owned rows), then along y (the whole window width, which brings the corners)."""
-        if self.comm.size == 1:
+        (owned rows), then along y (the whole window width, which brings the corners).
+        Once per state: a second call before the next step sends nothing."""
+        if self.comm.size == 1 or self._fresh:
             return
+        self._fresh = True
         strips = self._strips()
         arrays = (self._eta, self._qx, self._qy)
         for first, second in (("west", "east"), ("south", "north")):
@@ -236,6 +240,7 @@ class WindowFlow(ShallowWaterModel):
         rank, one row each in rank order (owned cells and faces only; the flat index of a
         first non-finite cell is the serial grid's)."""
         self.exchange()
+        self._fresh = False
         stats = super()._advance(dt)
         return self._combine(stats)
 
@@ -275,6 +280,15 @@ class WindowFlow(ShallowWaterModel):
         g = self.serial_grid
         b = self.block
         return float((j + b.window_rows[0]) * (g.nx + 2) + i + b.window_cols[0])
+
+    def _padded_state(self):
+        """The state bundle, with the serial grid's origin and size and the window's offset
+        (``col0``, ``row0``): the coupling finds a point's cell as in one process."""
+        g = self.serial_grid
+        b = self.block
+        return super()._padded_state()._replace(
+            x0=float(g.x0), y0=float(g.y0), col0=int(b.window_cols[0]),
+            row0=int(b.window_rows[0]), nx_all=int(g.nx), ny_all=int(g.ny))
 
     def _cell_centre(self, flat: int) -> tuple[float, float]:
         g = self.serial_grid

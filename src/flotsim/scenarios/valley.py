@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
@@ -164,6 +165,43 @@ class ValleyFlood:
                 return a, ex, ey
         raise ValueError(f"a {length} x {width} m car does not fit a {sx:.3g} x {sy:.3g} m "
                          "parking space: enlarge x_range / y_range or park fewer cars")
+
+    def write_case(self, folder: str | Path, end: float = 60.0,
+                   output_interval: float = 10.0) -> Path:
+        """Write the valley flood as a case file ``folder/valley.toml`` (with its bed as an
+        ESRI ASCII raster ``folder/valley_bed.asc`` at the cell centres, the cars as
+        ``[[debris]]``), for the command line and runs over MPI; returns its path."""
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        grid = Grid(0.0, self.length, 0.0, 400.0, self.cell_size)
+        xc, yc = np.meshgrid(grid.x, grid.y)
+        bed = valley_bed(xc, yc)
+        header = (f"ncols {grid.nx}\nnrows {grid.ny}\nxllcorner 0.0\nyllcorner 0.0\n"
+                  f"cellsize {self.cell_size}\n")
+        np.savetxt(folder / "valley_bed.asc", bed[::-1], fmt="%.17g", header=header,
+                   comments="")
+        b = self.bodies()
+        lines = [f'name = "valley-flood"\n\n[time]\nend = {end}\n'
+                 f"output_interval = {output_interval}\ngauge_interval = 1.0\n\n[grid]\n"
+                 f"x = [0.0, {self.length}]\ny = [0.0, 400.0]\n"
+                 f"cell_size = {self.cell_size}\n\n"
+                 f'[bed]\nfile = "valley_bed.asc"\nresampling = "nearest"\n\n'
+                 f"[physics]\nmanning = {self.manning}\n\n"
+                 f"[[initial]]\nx = [0.0, 150.0]\nlevel = {self.reservoir_level}\n\n"
+                 f'[boundaries]\neast = "open"\n\n'
+                 f"[debris_model]\ntwo_way = {str(self.two_way).lower()}\n"]
+        length, width, height = self.size
+        for k in range(b.n):
+            stiff = (f"contact_stiffness = {self.contact_stiffness}\n"
+                     if self.contact_stiffness is not None else "")
+            lines.append(f'[[debris]]\nname = "{b.names[k]}"\nshape = "box"\n'
+                         f"length = {length}\nwidth = {width}\nheight = {height}\n"
+                         f"density = {self.densities[k % len(self.densities)]}\n"
+                         f"x = {float(b.x[k])!r}\ny = {float(b.y[k])!r}\n"
+                         f"heading = {math.degrees(float(b.heading[k]))!r}\n{stiff}")
+        path = folder / "valley.toml"
+        path.write_text("\n".join(lines), encoding="utf-8")
+        return path
 
     def build(self) -> CoupledModel:
         """The coupled model, ready to run (``flotsim.simulation.Simulation``)."""

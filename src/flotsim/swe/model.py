@@ -464,7 +464,8 @@ class ShallowWaterModel(Model):
             source_x=sx, source_y=sy, x0=float(g.x0), y0=float(g.y0),
             dx=float(g.dx), dy=float(g.dy), nx=int(g.nx), ny=int(g.ny),
             one_dimensional=bool(g.one_dimensional), datum=float(self.datum),
-            dry_depth=float(self.parameters.dry_depth))
+            dry_depth=float(self.parameters.dry_depth), col0=0, row0=0, nx_all=int(g.nx),
+            ny_all=int(g.ny))
 
     @property
     def fluid(self) -> np.ndarray:

@@ -33,6 +33,13 @@ class PaddedState(NamedTuple):
         Elevation (m) that ``eta`` and ``z`` are relative to.
     dry_depth : float
         Depth (m) below which a cell is dry.
+    col0, row0 : int
+        Interior cells of the whole grid west and south of these arrays: 0, except in a
+        window of the grid under MPI (:mod:`flotsim.parallel.window`), where ``x0, y0`` are
+        then the whole grid's edges, so that a point's cell is found from the same
+        coordinates, bit for bit, as in one process.
+    nx_all, ny_all : int
+        Interior cells of the whole grid (``nx, ny`` but in a window).
     """
 
     eta: np.ndarray
@@ -51,3 +58,7 @@ class PaddedState(NamedTuple):
     one_dimensional: bool
     datum: float
     dry_depth: float
+    col0: int = 0
+    row0: int = 0
+    nx_all: int = 0
+    ny_all: int = 0
