@@ -1,6 +1,6 @@
 """Strong scaling of one run over MPI, and the halo exchange per step (prints figures).
 
-    python benchmarks/bench_mpi.py [--cells 1000 2000] [--steps 60]
+    python benchmarks/bench_mpi.py [--cells 1000 2000] [--steps 60] [--bodies 1000]
 
 For each grid (``cells`` x ``cells``, a 2D dam break over a bed at +250 m, 1 m cells, no
 outputs) it runs ``flotsim run`` three ways on this machine and prints the median wall
@@ -14,7 +14,10 @@ then the speed-up of 2 ranks over 1 and over 2 threads.  A step's time is the di
 a long and a short run over their difference in steps, which leaves out the one-off costs
 of a run (loading the compiled kernels, about a second).  Last, under ``mpiexec -n 2``, the
 halo exchange alone (median microseconds and bytes a step) and a step, from which the README's
-scaling model is drawn.  Needs mpi4py and mpiexec (``pip install "flotsim[mpi]"``).
+scaling model is drawn.  With ``--bodies N``, the valley flood with N cars on 1 and 2
+ranks: wall seconds and the share of the coupled step spent on the flow, the coupling
+(forces, counter-forces, with the gathers from the bodies' owners) and the DEM (rank 0's
+figures).  Needs mpi4py and mpiexec (``pip install "flotsim[mpi]"``).
 """
 
 from __future__ import annotations
@@ -113,6 +116,7 @@ def main() -> None:
     ap.add_argument("--cells", type=int, nargs="+", default=[1000, 2000])
     ap.add_argument("--steps", type=int, default=60)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--bodies", type=int, default=0, help="also the valley with N cars")
     args = ap.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="bench-mpi-"))
     print(f"machine: {os.cpu_count()} CPUs; medians of {args.repeats} runs")
@@ -143,7 +147,30 @@ def main() -> None:
         us, step_ms, sent = res.stdout.split()
         print(f"{'':>10} halo exchange {us} us a step ({int(sent) / 1e3:.0f} kB each way per "
               f"neighbour), step {step_ms} ms on 2 ranks")
+    if args.bodies:
+        debris_shares(args.bodies, tmp)
     shutil.rmtree(tmp, ignore_errors=True)
+
+
+def debris_shares(cars: int, tmp: Path) -> None:
+    """The valley flood with ``cars`` cars on 1 and 2 ranks x 1 thread: wall seconds and
+    the parts of the coupled step (rank 0's phase seconds)."""
+    from flotsim.scenarios.valley import ValleyFlood
+
+    length = max(600.0, 250.0 + cars * 0.75 + 200.0)
+    case = ValleyFlood(cars=cars, length=length, x_range=(250.0, length - 200.0),
+                       y_range=(150.0, 250.0)).write_case(tmp / "valley", end=40.0)
+    print(f"\nvalley flood with {cars} cars ({length:.0f} m x 400 m, 2 m cells, 40 s):")
+    print(f"{'ranks':>6} {'wall s':>8} {'flow':>7} {'forces':>7} {'counter':>8} {'dem':>7}")
+    for ranks in (1, 2):
+        run_figures(case, ranks, 1, tmp / "valley-out")  # warm
+        wall, _ = run_figures(case, ranks, 1, tmp / "valley-out")
+        s = json.loads((tmp / "valley-out" / "summary.json").read_text())
+        ph = s["debris_phase_seconds"]
+        total = sum(ph.values())
+        print(f"{ranks:>6} {wall:>8.2f} " + " ".join(
+            f"{100 * ph[k] / total:>6.1f}%" for k in ("flow", "forces", "counter_forces",
+                                                     "dem")))
 
 
 if __name__ == "__main__":
