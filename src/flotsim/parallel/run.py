@@ -182,6 +182,10 @@ def _run_ranks(case: Case, model: Any, decomposition: Any, parts: Any, out: Path
 
         start = time.perf_counter()
         warm_up_kernels(parts)
+        if spec.debris:  # the debris' kernels: one coupled step of a throwaway serial model
+            from flotsim.case.build import build_model
+
+            build_model(case)._compile_debris()
         seconds = time.perf_counter() - start
     idle_barrier(comm)
     serial = build_flow_model(case) if root else None
