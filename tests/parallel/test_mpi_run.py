@@ -181,8 +181,6 @@ def test_debris_is_the_serial_runs_to_round_off(serial_logs, tmp_path, ranks, gr
 def test_sigterm_to_mpiexec_stops_every_rank_after_the_same_step(tmp_path):
     """SIGTERM to mpiexec: every rank stops after the same step, exit code 143, a readable
     folder whose summary says what happened, no process left behind."""
-    import signal
-    import time
 
     import xarray as xr
 
@@ -192,20 +190,8 @@ def test_sigterm_to_mpiexec_stops_every_rank_after_the_same_step(tmp_path):
     out = tmp_path / "out"
     cmd = [_mpiexec(), "-n", "2", sys.executable, "-m", "flotsim", "run", str(case), "--out",
            str(out), "--no-plots"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env={**os.environ, "NUMBA_NUM_THREADS": "1"})
-    try:
-        deadline = time.monotonic() + 300
-        while time.monotonic() < deadline and not (out / "gauges.csv").exists():
-            time.sleep(0.5)
-        time.sleep(3.0)
-        proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-    assert proc.returncode == 143, err
+    res = _interrupt_after(cmd, out / "gauges.csv", 3.0)
+    assert res.returncode == 143, res.stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "interrupted" and "SIGTERM" in summary["interruption"]
     with xr.open_dataset(out / "fields.nc") as ds:
@@ -214,8 +200,10 @@ def test_sigterm_to_mpiexec_stops_every_rank_after_the_same_step(tmp_path):
     assert left.stdout.strip() == ""
 
 
-def _interrupt_after_checkpoint(cmd: list[str], out: Path) -> subprocess.CompletedProcess:
-    """Start ``cmd``, send SIGTERM once it has written a checkpoint, and wait for it."""
+def _interrupt_after(cmd: list[str], marker: Path, delay: float
+                     ) -> subprocess.CompletedProcess:
+    """Start ``cmd``, send SIGTERM ``delay`` s after the file ``marker`` appears, and wait
+    for it to end (killed after a minute)."""
     import signal
     import time
 
@@ -223,9 +211,9 @@ def _interrupt_after_checkpoint(cmd: list[str], out: Path) -> subprocess.Complet
                             env={**os.environ, "NUMBA_NUM_THREADS": "1"})
     try:
         deadline = time.monotonic() + 300
-        while time.monotonic() < deadline and not (out / "checkpoint.npz").exists():
+        while time.monotonic() < deadline and not marker.exists():
             time.sleep(0.2)
-        time.sleep(1.0)
+        time.sleep(delay)
         proc.send_signal(signal.SIGTERM)
         stdout, stderr = proc.communicate(timeout=60)
     finally:
@@ -248,7 +236,7 @@ def test_checkpoint_kill_and_resume_is_bitwise(tmp_path, ranks_before, ranks_aft
     assert _run(["run", str(case), "--out", str(whole), "--quiet"], 1).returncode == 0
     cmd = [_mpiexec(), "-n", str(ranks_before), sys.executable, "-m", "flotsim", "run",
            str(case), "--out", str(out)]
-    res = _interrupt_after_checkpoint(cmd, out)
+    res = _interrupt_after(cmd, out / "checkpoint.npz", 1.0)
     assert res.returncode == 143, res.stderr
     assert "checkpoint written; resume with: mpiexec" in res.stderr
     assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
