@@ -271,3 +271,29 @@ def test_valley_with_100_cars_on_strips_is_the_serial_run(tmp_path):
     assert sb["debris_momentum_ledger"]["relative_exchange_residual"] <= 1e-12
     assert sa["debris_momentum_ledger"]["body_momentum_change"] == pytest.approx(
         sb["debris_momentum_ledger"]["body_momentum_change"], rel=1e-12)
+
+
+@pytest.mark.parametrize("ranks_after", [2, 1])
+def test_checkpoint_with_debris_resumes_bitwise(tmp_path, ranks_after):
+    """The 48 logs on 2 ranks, stopped by SIGTERM after a checkpoint and resumed on 2 ranks
+    or in one: the logs and the flow are the uninterrupted serial run's, bit for bit (the
+    checkpoint holds the serial coupled model; the footprint entries and the momentum
+    source restart empty, which the next step's clear-and-write makes no difference)."""
+    import xarray as xr
+
+    text = LOGS.read_text(encoding="utf-8").replace("end = 5.0", "end = 12.0")
+    case = tmp_path / "lck.toml"
+    case.write_text(text + "\n[output]\ncheckpoint_interval = 1.0\nplots = false\n")
+    whole, out = tmp_path / "whole", tmp_path / "out"
+    assert _run(["run", str(case), "--out", str(whole), "--quiet"], 1).returncode == 0
+    cmd = [_mpiexec(), "-n", "2", sys.executable, "-m", "flotsim", "run", str(case), "--out",
+           str(out)]
+    res = _interrupt_after(cmd, out / "checkpoint.npz", 3.0)
+    assert res.returncode == 143, res.stderr
+    res = _run(["run", str(case), "--out", str(out), "--resume", "--quiet"], ranks_after)
+    assert res.returncode == 0, res.stderr
+    with xr.open_dataset(whole / "fields.nc") as x, xr.open_dataset(out / "fields.nc") as y:
+        for var in x.data_vars:
+            nan = x[var].dtype.kind == "f"
+            assert np.array_equal(x[var].values, y[var].values, equal_nan=nan), var
+    assert filecmp.cmp(whole / "debris.csv", out / "debris.csv", shallow=False)

@@ -21,9 +21,41 @@ import dataclasses
 import signal
 from typing import Any
 
-from flotsim.io.checkpoint import RunInterrupted
+from flotsim.io.checkpoint import (
+    STATIC_ATTRIBUTES,
+    RunInterrupted,
+    attribute_state,
+    decode_tree,
+    encode_tree,
+    restore_attributes,
+)
 
-__all__ = ["ParallelCheckpointer", "restore"]
+__all__ = ["ParallelCheckpointer", "copy_coupling", "coupling_state", "restore"]
+
+#: what is not copied between a rank's coupled model and rank 0's serial one: their
+#: configuration, the flow (gathered and scattered on its own), the footprint entries (in
+#: the layout of a window) and the rank's own bookkeeping
+_NOT_COPIED = (*STATIC_ATTRIBUTES["flotsim.coupling.model.CoupledModel"], "flow", "_touched",
+               "_share", "_start", "_count", "_cell_weight", "_n_touched", "comm",
+               "_col_cuts", "_row_cuts", "_px", "_radius")
+
+
+def coupling_state(model: Any) -> tuple:
+    """The bodies and the coupling's state of a coupled model (everything but the flow and
+    the footprint entries), encoded as in a checkpoint."""
+    return encode_tree(attribute_state(model, _NOT_COPIED))
+
+
+def copy_coupling(state: tuple, model: Any) -> None:
+    """Give ``model`` the :func:`coupling_state` ``state``, with no footprint entries and no
+    momentum source: the next step clears the cells its previous step wrote and writes
+    them afresh, so a step from here is the step from the state the entries came from."""
+    restore_attributes(model, decode_tree(*state), _NOT_COPIED)
+    model._count[:] = 0
+    model._n_touched = 0
+    src = model.flow.padded
+    src.source_x[...] = 0.0
+    src.source_y[...] = 0.0
 
 
 class ParallelCheckpointer:
@@ -83,6 +115,8 @@ class ParallelCheckpointer:
         m = self.mirror
         m.state()
         m.walls()
+        if m.coupled is not None and self.shadow is not None:
+            copy_coupling(coupling_state(m.coupled), self.shadow.model)
         if self.maxima is not None:
             self.maxima.gather()
         error = None
@@ -108,6 +142,9 @@ def restore(mirror: Any, maxima: Any, shadow: Any, saved: dict | None, sim: Any)
         shadow.restore_state(saved["state"])
         loop = (dataclasses.replace(shadow.stats), [s.k for s in shadow.schedules])
     mirror.scatter()
+    if mirror.coupled is not None:
+        state = coupling_state(shadow.model) if shadow is not None else None
+        copy_coupling(mirror.comm.bcast(state, root=0), mirror.coupled)
     if maxima is not None:
         maxima.scatter()
     stats, ks = mirror.comm.bcast(loop, root=0)

@@ -95,10 +95,6 @@ def run_parallel(case: Case, out: Path | None, *, overwrite: bool = False,
 
     def setup():
         _refuse_unsupported(case)
-        if case.spec.debris and (resume or checkpoint_every is not None
-                                 or case.spec.output.checkpoint_interval):
-            raise UserError(f"{case.source}: output.checkpoint_interval: checkpoints of a "
-                            "run with debris are not yet supported over MPI (issue 27)")
         if checkpoint_every is not None and not checkpoint_every > 0:
             raise UserError(f"--checkpoint-every must be a positive number of seconds, got "
                             f"{checkpoint_every}")
@@ -222,7 +218,14 @@ def _run_ranks(case: Case, model: Any, decomposition: Any, parts: Any, out: Path
     if root:
         inner_ckpt = Checkpointer(out, case, interval=spec.output.checkpoint_interval,
                                   every=checkpoint_every, resume_hint=hint)
-        shadow = Simulation(serial, spec.time.end, spec.time.cfl, inner,
+        # the shadow loop's model: the mirror, with a serial copy of the bodies for a case
+        # with debris (its checkpoint is then a serial coupled model's)
+        shadow_model = serial
+        if model is not flow:
+            from flotsim.case.build import build_coupled_model
+
+            shadow_model = build_coupled_model(case, serial)
+        shadow = Simulation(shadow_model, spec.time.end, spec.time.cfl, inner,
                             cells=serial.grid.cells, min_time_step=spec.time.min_time_step,
                             progress=False, observers=observers)
     enabled = bool(spec.output.checkpoint_interval or checkpoint_every)
