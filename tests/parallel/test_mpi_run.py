@@ -228,7 +228,9 @@ def test_checkpoint_kill_and_resume_is_bitwise(tmp_path, ranks_before, ranks_aft
     """A run over 2 processes stopped by SIGTERM after a checkpoint, resumed on 3 processes
     or in one: every output is the uninterrupted serial run's, bit for bit (a checkpoint
     over MPI is a serial checkpoint)."""
-    text = CASE.read_text(encoding="utf-8").replace("end = 6.0", "end = 60.0")
+    # long enough that the run cannot end in the second between its first checkpoint and
+    # the signal, on a slow machine too
+    text = CASE.read_text(encoding="utf-8").replace("end = 6.0", "end = 150.0")
     text = text.replace("output_interval = 2.0", "output_interval = 10.0")
     case = tmp_path / "ck.toml"
     case.write_text(text + "\n[output]\ncheckpoint_interval = 5.0\nplots = false\n")
@@ -281,14 +283,14 @@ def test_checkpoint_with_debris_resumes_bitwise(tmp_path, ranks_after):
     source restart empty, which the next step's clear-and-write makes no difference)."""
     import xarray as xr
 
-    text = LOGS.read_text(encoding="utf-8").replace("end = 5.0", "end = 12.0")
+    text = LOGS.read_text(encoding="utf-8").replace("end = 5.0", "end = 20.0")
     case = tmp_path / "lck.toml"
     case.write_text(text + "\n[output]\ncheckpoint_interval = 1.0\nplots = false\n")
     whole, out = tmp_path / "whole", tmp_path / "out"
     assert _run(["run", str(case), "--out", str(whole), "--quiet"], 1).returncode == 0
     cmd = [_mpiexec(), "-n", "2", sys.executable, "-m", "flotsim", "run", str(case), "--out",
            str(out)]
-    res = _interrupt_after(cmd, out / "checkpoint.npz", 3.0)
+    res = _interrupt_after(cmd, out / "checkpoint.npz", 1.0)
     assert res.returncode == 143, res.stderr
     res = _run(["run", str(case), "--out", str(out), "--resume", "--quiet"], ranks_after)
     assert res.returncode == 0, res.stderr
