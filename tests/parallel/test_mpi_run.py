@@ -61,12 +61,17 @@ def _run(args: list[str], ranks: int, timeout: float = 600) -> subprocess.Comple
     return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
 
 
-@pytest.fixture(scope="module")
-def serial(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("serial") / "out"
-    res = _run(["run", str(CASE), "--out", str(out), "--no-plots", "--quiet"], 1)
+def _serial_run(tmp_path_factory, case: Path) -> Path:
+    """The folder of the serial run of ``case``."""
+    out = tmp_path_factory.mktemp(case.stem) / "out"
+    res = _run(["run", str(case), "--out", str(out), "--no-plots", "--quiet"], 1)
     assert res.returncode == 0, res.stderr
     return out
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory) -> Path:
+    return _serial_run(tmp_path_factory, CASE)
 
 
 def _same_outputs(a: Path, b: Path) -> None:
@@ -132,10 +137,7 @@ LOGS = Path(__file__).with_name("mpi_logs.toml")
 
 @pytest.fixture(scope="module")
 def serial_logs(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("serial_logs") / "out"
-    res = _run(["run", str(LOGS), "--out", str(out), "--no-plots", "--quiet"], 1)
-    assert res.returncode == 0, res.stderr
-    return out
+    return _serial_run(tmp_path_factory, LOGS)
 
 
 def _scaled_difference(a: np.ndarray, b: np.ndarray) -> float:
