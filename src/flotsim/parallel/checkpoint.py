@@ -29,6 +29,7 @@ from flotsim.io.checkpoint import (
     encode_tree,
     restore_attributes,
 )
+from flotsim.parallel.outputs import on_root
 
 __all__ = ["ParallelCheckpointer", "copy_coupling", "coupling_state", "restore"]
 
@@ -119,18 +120,11 @@ class ParallelCheckpointer:
             copy_coupling(coupling_state(m.coupled), self.shadow.model)
         if self.maxima is not None:
             self.maxima.gather()
-        error = None
         if self.shadow is not None:
             self.shadow.stats = dataclasses.replace(sim.stats)
             for mine, theirs in zip(self.shadow.schedules, sim.schedules, strict=True):
                 mine.k = theirs.k
-            try:
-                self.inner.write(self.shadow)
-            except OSError as exc:
-                error = f"cannot write the checkpoint: {exc.strerror or exc}"
-        error = m.comm.bcast(error, root=0)
-        if error is not None:
-            raise OSError(error)
+        on_root(m.comm, lambda: self.inner.write(self.shadow), self.shadow is not None)
 
 
 def restore(mirror: Any, maxima: Any, shadow: Any, saved: dict | None, sim: Any) -> None:

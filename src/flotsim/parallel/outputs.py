@@ -18,7 +18,8 @@ import numpy as np
 
 from flotsim.parallel.window import WindowFlow
 
-__all__ = ["GatheredMaxima", "GatheredOutput", "GatheredSeries", "Mirror", "MirrorModel"]
+__all__ = ["GatheredMaxima", "GatheredOutput", "GatheredSeries", "Mirror", "MirrorModel",
+           "on_root", "output_needs"]
 
 
 class Mirror:
@@ -157,6 +158,51 @@ class Mirror:
         return getattr(self, name)
 
 
+def on_root(comm: Any, call: Any, here: bool) -> Any:
+    """``call()`` where ``here`` (rank 0, which holds the outputs); a failure there is raised
+    on every rank (on the others as an ``OSError`` saying what rank 0 met)."""
+    result, error = None, None
+    if here:
+        try:
+            result = call()
+        except Exception as exc:  # noqa: BLE001 - raised on every rank below
+            error = exc
+    failed = comm.bcast(None if error is None else f"{error}", root=0)
+    if error is not None:
+        raise error
+    if failed is not None:
+        raise OSError(f"rank 0 could not write its outputs: {failed}")
+    return result
+
+
+def output_needs(outputs: list) -> list[tuple[str, float, Any]]:
+    """What each of rank 0's scheduled outputs reads, ``(need, interval, gauge cells)``, in
+    their order (broadcast to the other ranks, which hold no outputs)."""
+    from flotsim.outputs import (
+        DebrisOutput,
+        FieldOutput,
+        GaugeOutput,
+        ImpactOutput,
+        StructureForceOutput,
+    )
+
+    needs: list[tuple[str, float, Any]] = []
+    for o in outputs:
+        if isinstance(o, GaugeOutput):
+            needs.append(("cells", o.interval, (o.gauges.rows, o.gauges.cols)))
+        elif isinstance(o, StructureForceOutput):
+            needs.append(("walls", o.interval, None))
+        elif isinstance(o, FieldOutput):
+            needs.append(("state", o.interval, None))
+        elif isinstance(o, DebrisOutput):  # the bodies' diagnostics, gathered
+            needs.append(("bodies", o.interval, None))
+        elif isinstance(o, ImpactOutput):
+            needs.append(("clock", o.interval, None))
+        else:
+            raise TypeError(f"no gathering known for {type(o).__name__} over MPI")
+    return needs
+
+
 class GatheredOutput:
     """A scheduled output of a run over MPI (:class:`~flotsim.simulation.Output`): each
     call first refreshes what ``inner`` reads in the mirror (``need``: ``"cells"``,
@@ -185,19 +231,7 @@ class GatheredOutput:
             m.coupled.gather_diagnostics()
 
     def _agree(self, call) -> Any:
-        """``call()`` on rank 0; its failure is raised on every rank."""
-        result, error = None, None
-        if self.inner is not None:
-            try:
-                result = call()
-            except Exception as exc:  # noqa: BLE001 - raised on every rank below
-                error = exc
-        failed = self.mirror.comm.bcast(None if error is None else repr(error), root=0)
-        if error is not None:
-            raise error
-        if failed is not None:
-            raise OSError(f"rank 0 could not write its outputs: {failed}")
-        return result
+        return on_root(self.mirror.comm, call, self.inner is not None)
 
     def write(self, model: Any) -> None:
         """Refresh the mirror, then ``inner.write(mirror)`` on rank 0."""
@@ -241,7 +275,7 @@ class GatheredMaxima:
     def close(self) -> None:
         """Gather the maxima into rank 0's tracker, which writes ``maxima.nc``."""
         self.gather()
-        GatheredOutput(self.inner, self.mirror, "clock", 0.0).close()
+        on_root(self.mirror.comm, lambda: self.inner.close(), self.inner is not None)
 
     def gather(self) -> None:
         """Every rank's owned maxima into the tracker of rank 0's output."""

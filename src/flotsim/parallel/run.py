@@ -161,6 +161,7 @@ def _run_ranks(case: Case, model: Any, decomposition: Any, parts: Any, out: Path
         GatheredSeries,
         Mirror,
         MirrorModel,
+        output_needs,
     )
     from flotsim.simulation import Simulation
 
@@ -205,7 +206,8 @@ def _run_ranks(case: Case, model: Any, decomposition: Any, parts: Any, out: Path
     if spec.structures:
         flow.update_diagnostics()
     outputs = []
-    for k, (need, interval, cells) in enumerate(_output_kinds(case)):
+    needs = comm.bcast(output_needs(inner) if root else None, root=0)
+    for k, (need, interval, cells) in enumerate(needs):
         kind = GatheredOutput if need == "state" else GatheredSeries
         outputs.append(kind(inner[k] if root else None, mirror, need, interval, cells))
     maxima = None
@@ -253,6 +255,11 @@ def _run_ranks(case: Case, model: Any, decomposition: Any, parts: Any, out: Path
     except RunInterrupted as exc:
         status_error = ("interruption", str(exc))
         raise
+    except OSError as exc:  # a file rank 0 could not write, raised on every rank
+        status_error = ("error", f"cannot write outputs: {exc.strerror or exc}")
+        sim.stats.status = "failed"
+        raise UserError(f"cannot write outputs in {out}: {exc.strerror or exc}; what was "
+                        "written so far stays readable") from None
     finally:
         mirror.state()
         if root:
@@ -284,23 +291,3 @@ def _threads() -> int:
     from numba import get_num_threads
 
     return int(get_num_threads())
-
-
-def _output_kinds(case: Case) -> list[tuple[str, float, Any]]:
-    """What each scheduled output of :func:`flotsim.outputs.scheduled_outputs` reads, in
-    its order: ``(need, interval, gauge cells)``."""
-    from flotsim.case.build import build_gauges, build_grid
-
-    spec = case.spec
-    kinds: list[tuple[str, float, Any]] = []
-    if spec.gauges:
-        gauges = build_gauges(case, build_grid(case))
-        kinds.append(("cells", spec.time.gauge_interval, (gauges.rows, gauges.cols)))
-    if spec.structures:
-        kinds.append(("walls", spec.time.gauge_interval, None))
-    if spec.output.fields:
-        kinds.append(("state", spec.time.output_interval or spec.time.end / 10.0, None))
-    if spec.debris:  # debris.csv (the bodies' diagnostics gathered) and impacts.csv
-        kinds += [("bodies", spec.time.gauge_interval, None),
-                  ("clock", spec.time.gauge_interval, None)]
-    return kinds
