@@ -10,6 +10,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from flotsim.case.keys import key
 from flotsim.case.schema_gis import DebrisSourceSpec, Resampling, RoughnessSpec
 
 PositiveFloat = Annotated[float, Field(gt=0.0)]
@@ -45,24 +46,32 @@ def _check_table(v: list[Pair] | None, what: str, axis: str = "position"
 class TimeSection(_Strict):
     """``[time]``: simulated duration and output schedule (s)."""
 
-    end: PositiveFloat
-    output_interval: PositiveFloat | None = None
-    gauge_interval: PositiveFloat = 0.01
-    cfl: Annotated[float, Field(gt=0.0, le=1.0)] | None = None
-    #: stop with an error if the step falls below this (s): a collapsing time step
-    min_time_step: PositiveFloat = 1e-9
+    end: PositiveFloat = key(unit="s", doc="Simulated time at which the run ends.")
+    output_interval: PositiveFloat | None = key(None, unit="s", doc=(
+        "Simulated time between `fields.nc` frames; the steps land exactly on them. Omitted: a "
+        "tenth of `end`."))
+    gauge_interval: PositiveFloat = key(0.01, unit="s", doc=(
+        "Time between the rows of `gauges.csv`, `debris.csv` and `structure_forces.csv` "
+        "(interpolated between steps; shortens no step)."))
+    cfl: Annotated[float, Field(gt=0.0, le=1.0)] | None = key(None, doc=(
+        "Courant number of the time step. Omitted: 0.8 in 1D; in 2D 0.5 (`unsplit`) or 0.9 "
+        "(`split`, `ctu`)."))
+    min_time_step: PositiveFloat = key(1e-9, unit="s", doc=(
+        "The run stops with an error when the stable time step falls below this (a collapsing "
+        "step)."))
 
 
 class GridSection(_Strict):
     """``[grid]``: extent (m) and cell size (m); omit ``y`` for a 1D run."""
 
-    x: Pair
-    y: Pair | None = None
-    cell_size: PositiveFloat
-    #: flume width (m) of a 1D run (spreads debris counter-forces); ignored in 2D
-    width: PositiveFloat = 1.0
-    #: coordinate system of x, y ("EPSG:32610"); omitted: the bed raster's (projected, m)
-    crs: str | None = None
+    x: Pair = key(unit="m", doc="Extent along x, `[start, end]`.")
+    y: Pair | None = key(None, unit="m", doc="Extent along y, `[start, end]`. Omitted: a 1D run.")
+    cell_size: PositiveFloat = key(unit="m", doc="Side of the square cells.")
+    width: PositiveFloat = key(1.0, unit="m", doc=(
+        "Flume width of a 1D run (spreads the debris counter-forces); ignored in 2D."))
+    crs: str | None = key(None, doc=(
+        "Coordinate reference system of `x` and `y` (`\"EPSG:32610\"`), projected, in metres. "
+        "Omitted: the bed raster's."))
 
     @field_validator("x")
     @classmethod
@@ -78,31 +87,43 @@ class GridSection(_Strict):
 class PhysicsSection(_Strict):
     """``[physics]``: constants, friction and numerics."""
 
-    gravity: PositiveFloat = 9.81
-    manning: NonNegativeFloat = 0.0
-    limiter: Literal["minmod", "vanleer", "van_leer", "mc", "superbee", "none"] = "minmod"
-    #: the Riemann solver: ``roe`` (Roe's flux, HLLC's where Roe's is not safe), ``hllc``
-    #: or ``hll``; roe was chosen by work-precision (README, "The default 2D scheme")
-    riemann: Literal["hll", "hllc", "roe"] = "roe"
-    #: the 2D step: ``unsplit`` (one 2D predicted state), ``split`` (alternating x / y
-    #: sweeps) or ``ctu`` (corner transport upwind); see flotsim.swe.model.SWEParameters
-    scheme: Literal["unsplit", "split", "ctu"] = "unsplit"
-    eddy_viscosity: NonNegativeFloat = 0.0
-    water_density: PositiveFloat = 1000.0
-    dry_depth: PositiveFloat = 1e-6
-    #: Manning n from a raster (replaces ``manning``; ``[[roughness]]`` polygons override it)
-    manning_file: str | None = None
-    manning_resampling: Resampling = "bilinear"
+    gravity: PositiveFloat = key(9.81, unit="m s-2", doc="Acceleration of gravity.")
+    manning: NonNegativeFloat = key(0.0, unit="s m-1/3", doc=(
+        "Manning's n of the whole bed (implicit friction); 0: frictionless."))
+    limiter: Literal["minmod", "vanleer", "van_leer", "mc", "superbee", "none"] = key(
+        "minmod", doc=(
+        "Slope limiter of the MUSCL reconstruction (`van_leer` is `vanleer`); `none`: first "
+        "order."))
+    riemann: Literal["hll", "hllc", "roe"] = key("roe", doc=(
+        "Riemann solver: `roe` (Roe's flux, HLLC's where Roe's is not safe), `hllc` or `hll`. Roe "
+        "was chosen by work-precision."))
+    scheme: Literal["unsplit", "split", "ctu"] = key("unsplit", doc=(
+        "The 2D step: `unsplit` (one 2D predicted state), `split` (alternating x / y sweeps) or "
+        "`ctu` (corner transport upwind)."))
+    eddy_viscosity: NonNegativeFloat = key(0.0, unit="m2 s-1", doc=(
+        "Constant turbulent eddy viscosity of the momentum equations; 0: off."))
+    water_density: PositiveFloat = key(1000.0, unit="kg m-3", doc=(
+        "Density of the water (buoyancy, pressure and structure forces)."))
+    dry_depth: PositiveFloat = key(1e-6, unit="m", doc="Depth below which a cell counts as dry.")
+    manning_file: str | None = key(None, doc=(
+        "Raster of Manning's n (s m-1/3) per cell, relative to the case file; replaces `manning`, "
+        "and `[[roughness]]` polygons override it. Needs `flotsim[gis]`."))
+    manning_resampling: Resampling = key("bilinear", doc=(
+        "How `manning_file` is resampled onto the grid."))
 
 
 class BedSection(_Strict):
     """``[bed]``: exactly one of ``elevation``, ``profile`` or ``file``."""
 
-    elevation: float | None = None
-    profile: list[Pair] | None = None
-    #: any raster GDAL reads (GeoTIFF, ESRI ASCII, NetCDF), resampled onto the grid
-    file: str | None = None
-    resampling: Resampling = "bilinear"
+    elevation: float | None = key(None, unit="m", doc=(
+        "Constant bed elevation (absolute, in the datum of the case)."))
+    profile: list[Pair] | None = key(None, unit="m", doc=(
+        "Piecewise-linear bed along x, `[[x, z], ...]`."))
+    file: str | None = key(None, doc=(
+        "Bed raster (GeoTIFF, ESRI ASCII, NetCDF: anything GDAL reads), relative to the case "
+        "file, resampled onto the grid. Needs `flotsim[gis]` except for ESRI ASCII."))
+    resampling: Resampling = key("bilinear", doc=(
+        "How `file` is resampled onto the grid: `bilinear`, `nearest` or `average` (block mean)."))
 
     @field_validator("profile")
     @classmethod
@@ -120,8 +141,8 @@ class BedSection(_Strict):
 class Circle(_Strict):
     """A circular region: centre (m) and radius (m)."""
 
-    centre: Pair
-    radius: PositiveFloat
+    centre: Pair = key(unit="m", doc="Centre `[x, y]`.")
+    radius: PositiveFloat = key(unit="m", doc="Radius.")
 
 
 class Solitary(_Strict):
@@ -129,11 +150,11 @@ class Solitary(_Strict):
     solitary wave of height ``height`` (m) on still water of depth ``depth`` (m), crest at
     ``crest_x`` (or ``crest_y`` for the y directions, m), moving in ``direction``."""
 
-    height: PositiveFloat
-    depth: PositiveFloat
-    crest_x: float | None = None
-    crest_y: float | None = None
-    direction: Literal["+x", "-x", "+y", "-y"] = "+x"
+    height: PositiveFloat = key(unit="m", doc="Wave height H above the still level.")
+    depth: PositiveFloat = key(unit="m", doc="Still-water depth d the wave travels on.")
+    crest_x: float | None = key(None, unit="m", doc="x of the crest (directions `+x`, `-x`).")
+    crest_y: float | None = key(None, unit="m", doc="y of the crest (directions `+y`, `-y`).")
+    direction: Literal["+x", "-x", "+y", "-y"] = key("+x", doc="Direction the wave travels.")
 
     @model_validator(mode="after")
     def _crest(self):
@@ -149,20 +170,24 @@ class Solitary(_Strict):
 class InitialRegion(_Strict):
     """``[[initial]]``: water in a region (whole domain where no region key is given)."""
 
-    x: Pair | None = None
-    y: Pair | None = None
-    polygon: list[Pair] | None = None
-    circle: Circle | None = None
-    level: float | None = None
-    depth: NonNegativeFloat | None = None
-    level_profile: list[Pair] | None = None
-    level_file: str | None = None
-    #: how level_file is resampled onto the grid
-    resampling: Resampling = "bilinear"
-    u: float = 0.0
-    v: float = 0.0
-    #: a solitary wave added on top of the region's still level
-    solitary: Solitary | None = None
+    x: Pair | None = key(None, unit="m", doc=(
+        "The region's x range `[start, end]`; omitted: the whole extent."))
+    y: Pair | None = key(None, unit="m", doc=(
+        "The region's y range `[start, end]`; omitted: the whole extent."))
+    polygon: list[Pair] | None = key(None, unit="m", doc="The region as a polygon `[[x, y], ...]`.")
+    circle: Circle | None = key(None, doc=(
+        "The region as a circle `{ centre = [x, y], radius = r }`."))
+    level: float | None = key(None, unit="m", doc="Water surface level (absolute) in the region.")
+    depth: NonNegativeFloat | None = key(None, unit="m", doc="Water depth in the region.")
+    level_profile: list[Pair] | None = key(None, unit="m", doc=(
+        "Water level varying along x, `[[x, level], ...]` (piecewise linear)."))
+    level_file: str | None = key(None, doc=(
+        "Raster of the water level (m, absolute), relative to the case file."))
+    resampling: Resampling = key("bilinear", doc="How `level_file` is resampled onto the grid.")
+    u: float = key(0.0, unit="m s-1", doc="Initial velocity, x component, where the region is wet.")
+    v: float = key(0.0, unit="m s-1", doc="Initial velocity, y component, where the region is wet.")
+    solitary: Solitary | None = key(None, doc=(
+        "A shallow-water solitary wave added on top of the region's still level."))
 
     @field_validator("x")
     @classmethod
@@ -202,9 +227,11 @@ class _SeriesKeys(_Strict):
     file; first column time in s), ``column`` (default: the second) and ``offset`` (added to
     the values, default 0)."""
 
-    file: str | None = None
-    column: str | None = None
-    offset: float = 0.0
+    file: str | None = key(None, doc=(
+        "CSV file of the series (header row; first column time in s, strictly increasing), "
+        "relative to the case file; instead of inline values."))
+    column: str | None = key(None, doc="The value column of `file`. Omitted: the second column.")
+    offset: float = key(0.0, doc="Added to the values of the series (in their unit).")
 
     def _one_source(self, key: str):
         given = getattr(self, key) is not None
@@ -218,8 +245,9 @@ class _SeriesKeys(_Strict):
 class DischargeBoundary(_SeriesKeys):
     """``{ type = "discharge", q = ... }``: unit discharge into the domain (m^2/s)."""
 
-    type: Literal["discharge"]
-    q: Hydrograph | None = None
+    type: Literal["discharge"] = key(doc="A prescribed discharge into the domain.")
+    q: Hydrograph | None = key(None, unit="m2 s-1", doc=(
+        "Unit discharge into the domain, per metre of side: a constant or `[[t, q], ...]`."))
 
     @field_validator("q")
     @classmethod
@@ -240,8 +268,10 @@ class DischargeBoundary(_SeriesKeys):
 class LevelBoundary(_SeriesKeys):
     """``{ type = "level", level = ... }``: prescribed water level (m, absolute)."""
 
-    type: Literal["level"]
-    level: Hydrograph | None = None
+    type: Literal["level"] = key(doc=(
+        "A prescribed water level (velocity extrapolated from inside)."))
+    level: Hydrograph | None = key(None, unit="m", doc=(
+        "Water level (absolute): a constant or `[[t, level], ...]`."))
 
     @field_validator("level")
     @classmethod
@@ -260,14 +290,17 @@ class WaveBoundary(LevelBoundary):
     absolute); outgoing waves leave (characteristic, Flather-type side).  ``still_level``
     (m, default: the first value of the series) is the level of still water at the side."""
 
-    type: Literal["wave"]
-    still_level: float | None = None
+    type: Literal["wave"] = key(doc=(
+        "An incoming long wave of prescribed level; outgoing waves leave (characteristic side)."))
+    still_level: float | None = key(None, unit="m", doc=(
+        "Still-water level at the side, about which the incoming wave is measured. Omitted: the "
+        "first value of the series."))
 
 
 class SimpleBoundary(_Strict):
     """``{ type = "wall" }`` or ``{ type = "open" }`` (same as the plain strings)."""
 
-    type: Literal["wall", "open"]
+    type: Literal["wall", "open"] = key(doc="A reflecting wall or an open (transmissive) side.")
 
 
 _Condition = DischargeBoundary | LevelBoundary | WaveBoundary | SimpleBoundary
@@ -280,10 +313,10 @@ BoundarySpec = (
 class BoundariesSection(_Strict):
     """``[boundaries]``: one condition per side (default: walls)."""
 
-    west: BoundarySpec = "wall"
-    east: BoundarySpec = "wall"
-    south: BoundarySpec = "wall"
-    north: BoundarySpec = "wall"
+    west: BoundarySpec = key("wall", doc="Condition of the west side (x = x start).")
+    east: BoundarySpec = key("wall", doc="Condition of the east side (x = x end).")
+    south: BoundarySpec = key("wall", doc="Condition of the south side (y = y start).")
+    north: BoundarySpec = key("wall", doc="Condition of the north side (y = y end).")
 
 
 class _SegmentKeys(_Strict):
@@ -292,9 +325,10 @@ class _SegmentKeys(_Strict):
 
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
 
-    side: Literal["west", "east", "south", "north"]
-    from_: float = Field(alias="from")
-    to: float
+    side: Literal["west", "east", "south", "north"] = key(doc="The side the segment lies on.")
+    from_: float = key(alias="from", unit="m", doc=(
+        "Start of the segment along its side (y on west/east, x on south/north)."))
+    to: float = key(unit="m", doc="End of the segment along its side (greater than `from`).")
 
     @model_validator(mode="after")
     def _range(self):
@@ -326,9 +360,9 @@ SegmentSpec = Annotated[DischargeSegment | LevelSegment | WaveSegment | SimpleSe
 class Gauge(_Strict):
     """``[[gauges]]``: a named point (m) where depth, level and velocity are recorded."""
 
-    name: str = Field(min_length=1)
-    x: float
-    y: float | None = None
+    name: str = key(min_length=1, doc="Name of the gauge (the `gauge` column of `gauges.csv`).")
+    x: float = key(unit="m", doc="x of the gauge.")
+    y: float | None = key(None, unit="m", doc="y of the gauge (omit in 1D).")
 
 
 class StructureSpec(_Strict):
@@ -336,12 +370,18 @@ class StructureSpec(_Strict):
     ``file`` (+ ``layer``, ``name_field``, ``where``): one structure per polygon of a vector
     layer (expanded into polygons when the case is loaded, :mod:`flotsim.case.sources`)."""
 
-    name: str | None = Field(default=None, min_length=1)
-    polygon: list[Pair] | None = None
-    file: str | None = None
-    layer: str | None = None
-    name_field: str | None = None
-    where: str | None = None
+    name: str | None = key(default=None, min_length=1, doc=(
+        "Name of the structure (`structure_forces.csv`, `impacts.csv`); with `file`, the prefix "
+        "of the names."))
+    polygon: list[Pair] | None = key(None, unit="m", doc=(
+        "The structure's footprint `[[x, y], ...]` (at least three vertices)."))
+    file: str | None = key(None, doc=(
+        "Vector file (GeoPackage, Shapefile, GeoJSON) whose polygons are structures, one each. "
+        "Needs `flotsim[gis]`."))
+    layer: str | None = key(None, doc="Layer of `file`. Omitted: its first.")
+    name_field: str | None = key(None, doc=(
+        "Attribute of `file` that names each structure. Omitted: `<name or file stem>-<k>`."))
+    where: str | None = key(None, doc="SQL filter of the features of `file` (`\"height > 3\"`).")
 
     @field_validator("polygon")
     @classmethod
@@ -366,59 +406,74 @@ class StructureSpec(_Strict):
 class OutputSection(_Strict):
     """``[output]``: which outputs to write."""
 
-    fields: bool = True
-    plots: bool = True
-    #: simulated seconds between checkpoints (``checkpoint.npz``); omitted: none
-    checkpoint_interval: PositiveFloat | None = None
-    #: write maxima.nc (per-cell maxima and arrival times, tracked at every step)
-    maxima: bool = True
-    #: depth (m) whose first exceedance is a cell's arrival time in maxima.nc
-    arrival_depth: PositiveFloat = 0.01
-    #: also write the GIS files (GeoTIFF maps, debris.gpkg; see ``flotsim export --gis``)
-    gis: bool = False
+    fields: bool = key(True, doc="Write `fields.nc`.")
+    plots: bool = key(True, doc="Write the PNG plots.")
+    checkpoint_interval: PositiveFloat | None = key(None, unit="s", doc=(
+        "Simulated time between checkpoints (`checkpoint.npz`). Omitted: none (SIGINT/SIGTERM "
+        "still write one)."))
+    maxima: bool = key(True, doc=(
+        "Write `maxima.nc` (per-cell maxima and arrival times, tracked at every step)."))
+    arrival_depth: PositiveFloat = key(0.01, unit="m", doc=(
+        "Depth whose first exceedance is a cell's arrival time in `maxima.nc`."))
+    gis: bool = key(False, doc=(
+        "Also write the GIS files (GeoTIFF maps, `debris.gpkg`; as `flotsim export --gis`)."))
 
 
 class DebrisModelSection(_Strict):
     """``[debris_model]``: the coupling and contact parameters of all bodies."""
 
-    beta: PositiveFloat = 1.0
-    force_model: Literal["pressure", "drag"] = "pressure"
-    drag_coefficient: PositiveFloat = 1.2
-    restitution: Annotated[float, Field(gt=0.0, le=1.0)] = 0.5
-    friction: NonNegativeFloat = 0.4
-    bed_friction: NonNegativeFloat = 0.5
-    kinetic_bed_friction: NonNegativeFloat | None = None
-    two_way: bool = True
-    #: contact normal stiffness (N/m) of the bodies without their own ``contact_stiffness``;
-    #: omitted: derived from the bodies' masses (a numerical value that keeps overlaps small)
-    stiffness: PositiveFloat | None = None
-    #: points sampled along each submerged face (several turn a long log in a shear flow)
-    face_samples: Annotated[int, Field(ge=1, le=64)] = 5
-    #: speed (m/s) below which a body at rest in still water sleeps: the exchange skips it,
-    #: changing its velocity by at most this much a step (bodies over dry ground sleep
-    #: exactly whatever it is; 0: only those and bodies in exactly still water)
-    sleep_speed: NonNegativeFloat = 1e-9
+    beta: PositiveFloat = key(1.0, doc=(
+        "Velocity factor β of the pressure force (Eq. 5 of Xiong et al. 2018)."))
+    force_model: Literal["pressure", "drag"] = key("pressure", doc=(
+        "Flow force on the bodies: `pressure` (hydrostatic and hydrodynamic pressure, Eqs. 5-6) "
+        "or `drag` (quadratic drag)."))
+    drag_coefficient: PositiveFloat = key(1.2, doc=(
+        "Drag coefficient C_d of `force_model = \"drag\"`."))
+    restitution: Annotated[float, Field(gt=0.0, le=1.0)] = key(0.5, doc=(
+        "Normal coefficient of restitution of every contact (body-body, walls, structures)."))
+    friction: NonNegativeFloat = key(0.4, doc="Coulomb friction coefficient of the contacts.")
+    bed_friction: NonNegativeFloat = key(0.5, doc=(
+        "Static Coulomb friction coefficient between a grounded body and the bed."))
+    kinetic_bed_friction: NonNegativeFloat | None = key(None, doc=(
+        "Kinetic Coulomb coefficient of a sliding grounded body (at most `bed_friction`). "
+        "Omitted: equal to `bed_friction`."))
+    two_way: bool = key(True, doc="Two-way coupling (the bodies act on the flow); false: one-way.")
+    stiffness: PositiveFloat | None = key(None, unit="N m-1", doc=(
+        "Contact normal stiffness of the bodies without their own `contact_stiffness`. Omitted: "
+        "derived from the bodies' masses (a numerical value that keeps overlaps small)."))
+    face_samples: Annotated[int, Field(ge=1, le=64)] = key(5, doc=(
+        "Points sampled along each submerged face for the pressure force (several turn a long log "
+        "in a shear flow)."))
+    sleep_speed: NonNegativeFloat = key(1e-9, unit="m s-1", doc=(
+        "Speed below which a body at rest in still water sleeps: the exchange skips it, changing "
+        "its velocity by at most this much a step (0: only bodies over dry ground or in exactly "
+        "still water)."))
 
 
 class DebrisSpec(_Strict):
     """``[[debris]]``: one rigid floating body."""
 
-    name: str = Field(min_length=1)
-    shape: Literal["disc", "cylinder", "box"]
-    length: PositiveFloat | None = None
-    radius: PositiveFloat | None = None
-    thickness: PositiveFloat | None = None
-    width: PositiveFloat | None = None
-    height: PositiveFloat | None = None
-    density: PositiveFloat
-    x: float
-    y: float | None = None
-    heading: float = 0.0
-    u: float = 0.0
-    v: float = 0.0
-    #: the body's effective contact stiffness (N/m), overriding ``[debris_model] stiffness``:
-    #: k against a rigid wall or structure, in series k_i k_j / (k_i + k_j) with another body
-    contact_stiffness: PositiveFloat | None = None
+    name: str = key(min_length=1, doc="Name of the body (the `body` column of `debris.csv`).")
+    shape: Literal["disc", "cylinder", "box"] = key(doc=(
+        "`disc` (radius, thickness), `cylinder` (a log: length, radius) or `box` (length, width, "
+        "height)."))
+    length: PositiveFloat | None = key(None, unit="m", doc=(
+        "Length (cylinder axis, box length along the heading)."))
+    radius: PositiveFloat | None = key(None, unit="m", doc="Radius (disc, cylinder).")
+    thickness: PositiveFloat | None = key(None, unit="m", doc="Thickness of a disc.")
+    width: PositiveFloat | None = key(None, unit="m", doc="Width of a box, across the heading.")
+    height: PositiveFloat | None = key(None, unit="m", doc="Height of a box.")
+    density: PositiveFloat = key(unit="kg m-3", doc=(
+        "Density of the body (its mass over its volume)."))
+    x: float = key(unit="m", doc="Initial x of the body's centre.")
+    y: float | None = key(None, unit="m", doc="Initial y of the body's centre (omit in 1D).")
+    heading: float = key(0.0, unit="degree", doc=(
+        "Initial heading of the log axis or box length, counter-clockwise from +x."))
+    u: float = key(0.0, unit="m s-1", doc="Initial velocity, x component.")
+    v: float = key(0.0, unit="m s-1", doc="Initial velocity, y component.")
+    contact_stiffness: PositiveFloat | None = key(None, unit="N m-1", doc=(
+        "The body's effective contact stiffness, overriding `[debris_model] stiffness`: k against "
+        "a wall or structure, in series k_i k_j / (k_i + k_j) with another body."))
 
     @model_validator(mode="after")
     def _dims(self):
@@ -438,28 +493,42 @@ class DebrisSpec(_Strict):
 class ParallelSection(_Strict):
     """``[parallel]``: how a run under ``mpiexec`` cuts the grid among its processes."""
 
-    #: the process grid ``[px, py]`` (blocks along x, along y); omitted: the one that
-    #: minimises the largest block's work plus halo.  Ignored in a serial run.
-    ranks: tuple[Annotated[int, Field(ge=1)], Annotated[int, Field(ge=1)]] | None = None
+    ranks: tuple[Annotated[int, Field(ge=1)], Annotated[int, Field(ge=1)]] | None = key(None, doc=(
+        "The process grid `[px, py]` of a run under `mpiexec` (blocks along x, along y). Omitted: "
+        "the one that minimises the largest block's work plus halo. Ignored in a serial run."))
 
 
 class CaseSchema(_Strict):
     """A whole case file."""
 
-    name: str = "case"
-    description: str = ""
-    time: TimeSection
-    grid: GridSection
-    physics: PhysicsSection = PhysicsSection()
-    bed: BedSection = BedSection(elevation=0.0)
-    initial: list[InitialRegion] = Field(default_factory=list)
-    boundaries: BoundariesSection = BoundariesSection()
-    boundary_segments: list[SegmentSpec] = Field(default_factory=list)
-    gauges: list[Gauge] = Field(default_factory=list)
-    structures: list[StructureSpec] = Field(default_factory=list)
-    output: OutputSection = OutputSection()
-    debris_model: DebrisModelSection = DebrisModelSection()
-    debris: list[DebrisSpec] = Field(default_factory=list)
-    roughness: list[RoughnessSpec] = Field(default_factory=list)
-    debris_source: list[DebrisSourceSpec] = Field(default_factory=list)
-    parallel: ParallelSection = ParallelSection()
+    name: str = key("case", doc=(
+        "Name of the case (the default output folder `flotsim-out/<name>/`)."))
+    description: str = key("", doc="Free text describing the case.")
+    time: TimeSection = key(doc="`[time]`: duration and output schedule.")
+    grid: GridSection = key(doc="`[grid]`: extent and cells.")
+    physics: PhysicsSection = key(PhysicsSection(), doc=(
+        "`[physics]`: constants, friction and numerics."))
+    bed: BedSection = key(BedSection(elevation=0.0), doc="`[bed]`: the bed elevation.")
+    initial: list[InitialRegion] = key(default_factory=list, doc=(
+        "`[[initial]]`: the water at t = 0, region by region (later entries override earlier ones "
+        "where they overlap). None: dry."))
+    boundaries: BoundariesSection = key(BoundariesSection(), doc=(
+        "`[boundaries]`: the condition of each side (default walls)."))
+    boundary_segments: list[SegmentSpec] = key(default_factory=list, doc=(
+        "`[[boundary_segments]]`: conditions on parts of sides (later entries override earlier "
+        "ones)."))
+    gauges: list[Gauge] = key(default_factory=list, doc=(
+        "`[[gauges]]`: points where depth, level and velocity are recorded (`gauges.csv`)."))
+    structures: list[StructureSpec] = key(default_factory=list, doc=(
+        "`[[structures]]`: solid obstacles, walls for the flow and the bodies."))
+    output: OutputSection = key(OutputSection(), doc="`[output]`: which outputs to write.")
+    debris_model: DebrisModelSection = key(DebrisModelSection(), doc=(
+        "`[debris_model]`: coupling and contact parameters of all bodies."))
+    debris: list[DebrisSpec] = key(default_factory=list, doc=(
+        "`[[debris]]`: the floating bodies, one entry each."))
+    roughness: list[RoughnessSpec] = key(default_factory=list, doc=(
+        "`[[roughness]]`: Manning's n in land-use polygons (later entries win)."))
+    debris_source: list[DebrisSourceSpec] = key(default_factory=list, doc=(
+        "`[[debris_source]]`: many bodies from a point layer or generated in an area."))
+    parallel: ParallelSection = key(ParallelSection(), doc=(
+        "`[parallel]`: how a run under `mpiexec` cuts the grid."))

@@ -9,6 +9,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from flotsim.case.keys import key
+
 PositiveFloat = Annotated[float, Field(gt=0.0)]
 Pair = tuple[float, float]
 Resampling = Literal["bilinear", "nearest", "average"]
@@ -27,19 +29,23 @@ def _check_polygon(v):
 
 
 def _check_ranges(values: dict) -> None:
-    for key, v in values.items():
+    for name, v in values.items():
         if isinstance(v, tuple) and not v[1] >= v[0]:
-            raise ValueError(f"{key} range must be [min, max] with max >= min, got {list(v)}")
+            raise ValueError(f"{name} range must be [min, max] with max >= min, got {list(v)}")
 
 
 class RoughnessSpec(_Strict):
     """``[[roughness]]``: Manning n (s/m^(1/3)) in land-use polygons (later entries win)."""
 
-    manning: Annotated[float, Field(ge=0.0)]
-    file: str | None = None
-    layer: str | None = None
-    where: str | None = None
-    polygon: list[Pair] | None = None
+    manning: Annotated[float, Field(ge=0.0)] = key(unit="s m-1/3", doc=(
+        "Manning's n inside the polygons."))
+    file: str | None = key(None, doc=(
+        "Vector file of land-use polygons, relative to the case file. Needs `flotsim[gis]`."))
+    layer: str | None = key(None, doc="Layer of `file`. Omitted: its first.")
+    where: str | None = key(None, doc=(
+        "SQL filter of the features of `file` (`\"use = 'meadow'\"`)."))
+    polygon: list[Pair] | None = key(None, unit="m", doc=(
+        "A polygon `[[x, y], ...]` instead of a file."))
 
     @field_validator("polygon")
     @classmethod
@@ -66,27 +72,40 @@ class DebrisSourceSpec(_Strict):
     (``heading = "random"``: 0-360 degrees), reproducibly from ``seed``.
     """
 
-    name: str = Field(min_length=1)
-    file: str | None = None
-    layer: str | None = None
-    where: str | None = None
-    polygon: list[Pair] | None = None
-    count: Annotated[int, Field(ge=1, le=1_000_000)] | None = None
-    shape: Literal["disc", "cylinder", "box"] | None = None
-    length: PositiveOrRange | None = None
-    radius: PositiveOrRange | None = None
-    thickness: PositiveOrRange | None = None
-    width: PositiveOrRange | None = None
-    height: PositiveOrRange | None = None
-    density: PositiveOrRange | None = None
-    heading: float | tuple[float, float] | Literal["random"] = 0.0
-    u: float = 0.0
-    v: float = 0.0
-    #: effective contact stiffness of every body (N/m), as in ``[[debris]]``
-    contact_stiffness: PositiveOrRange | None = None
-    seed: int = 0
-    #: smallest clear distance between generated bodies (m)
-    spacing: Annotated[float, Field(ge=0.0)] = 0.0
+    name: str = key(min_length=1, doc="Prefix of the bodies' names: `<name>-1`, `<name>-2`, ...")
+    file: str | None = key(None, doc=(
+        "Point layer (one body per point) or, with `count`, polygon layer of the areas. Needs "
+        "`flotsim[gis]`."))
+    layer: str | None = key(None, doc="Layer of `file`. Omitted: its first.")
+    where: str | None = key(None, doc="SQL filter of the features of `file`.")
+    polygon: list[Pair] | None = key(None, unit="m", doc=(
+        "The generator's area `[[x, y], ...]` instead of a file."))
+    count: Annotated[int, Field(ge=1, le=1_000_000)] | None = key(None, doc=(
+        "Number of bodies the generator places at random, without overlap, in the area."))
+    shape: Literal["disc", "cylinder", "box"] | None = key(None, doc=(
+        "Shape of the bodies (as `[[debris]] shape`)."))
+    length: PositiveOrRange | None = key(None, unit="m", doc=(
+        "Length: a value or a range `[min, max]` drawn uniformly."))
+    radius: PositiveOrRange | None = key(None, unit="m", doc=(
+        "Radius: a value or a range `[min, max]`."))
+    thickness: PositiveOrRange | None = key(None, unit="m", doc=(
+        "Disc thickness: a value or a range `[min, max]`."))
+    width: PositiveOrRange | None = key(None, unit="m", doc=(
+        "Box width: a value or a range `[min, max]`."))
+    height: PositiveOrRange | None = key(None, unit="m", doc=(
+        "Box height: a value or a range `[min, max]`."))
+    density: PositiveOrRange | None = key(None, unit="kg m-3", doc=(
+        "Density: a value or a range `[min, max]`."))
+    heading: float | tuple[float, float] | Literal["random"] = key(0.0, unit="degree", doc=(
+        "Heading: a value, a range `[min, max]` or `\"random\"` (0-360)."))
+    u: float = key(0.0, unit="m s-1", doc="Initial velocity of every body, x component.")
+    v: float = key(0.0, unit="m s-1", doc="Initial velocity of every body, y component.")
+    contact_stiffness: PositiveOrRange | None = key(None, unit="N m-1", doc=(
+        "Effective contact stiffness of every body (as in `[[debris]]`): a value or a range."))
+    seed: int = key(0, doc=(
+        "Seed of the generator's random draws (the same seed places the same bodies)."))
+    spacing: Annotated[float, Field(ge=0.0)] = key(0.0, unit="m", doc=(
+        "Smallest clear distance between generated bodies."))
 
     @field_validator("polygon")
     @classmethod

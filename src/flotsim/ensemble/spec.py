@@ -30,6 +30,7 @@ from pydantic import (
     model_validator,
 )
 
+from flotsim.case.keys import key as case_key
 from flotsim.case.load import Case, _clean_loc, format_key, from_dict, locate
 from flotsim.errors import CaseError
 
@@ -42,13 +43,18 @@ class VarySpec(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    key: str = Field(min_length=1)
-    uniform: tuple[float, float] | None = None
-    normal: tuple[float, Annotated[float, Field(ge=0.0)]] | None = None
-    truncated: tuple[float, float] | None = None
-    lognormal: tuple[float, Annotated[float, Field(ge=0.0)]] | None = None
-    choice: list[Any] | None = None
-    values: list[Any] | None = None
+    key: str = case_key(min_length=1, doc=(
+        "The varied case-file key, dotted (`debris.D2.x`, `physics.manning`); list entries by "
+        "name."))
+    uniform: tuple[float, float] | None = case_key(None, doc="Uniform distribution `[low, high]`.")
+    normal: tuple[float, Annotated[float, Field(ge=0.0)]] | None = case_key(None, doc=(
+        "Normal distribution `[mean, sd]`."))
+    truncated: tuple[float, float] | None = case_key(None, doc=(
+        "Bounds `[low, high]` that truncate `normal`."))
+    lognormal: tuple[float, Annotated[float, Field(ge=0.0)]] | None = case_key(None, doc=(
+        "Log-normal distribution `[mu, sigma]` of the logarithm."))
+    choice: list[Any] | None = case_key(None, doc="Values drawn with equal probability.")
+    values: list[Any] | None = case_key(None, doc="One value per member, in member order.")
 
     @field_validator("key")
     @classmethod
@@ -88,11 +94,14 @@ class EnsembleSection(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    members: Annotated[int, Field(ge=1, le=1_000_000)]
-    seed: Annotated[int, Field(ge=0)] = 0
-    depth_thresholds: list[Annotated[float, Field(gt=0.0)]] = Field(
-        default_factory=lambda: [0.1, 0.5, 1.0], min_length=1)
-    vary: list[VarySpec] = Field(default_factory=list)
+    members: Annotated[int, Field(ge=1, le=1_000_000)] = case_key(doc="Number of members.")
+    seed: Annotated[int, Field(ge=0)] = case_key(0, doc=(
+        "Seed; member k draws from a stream derived from (seed, k)."))
+    depth_thresholds: list[Annotated[float, Field(gt=0.0)]] = case_key(
+        default_factory=lambda: [0.1, 0.5, 1.0], min_length=1, unit="m", doc=(
+        "Depths of the exceedance probabilities of the aggregates."))
+    vary: list[VarySpec] = case_key(default_factory=list,
+                                    doc="`[[ensemble.vary]]`: the varied keys.")
 
     @model_validator(mode="after")
     def _checks(self):
