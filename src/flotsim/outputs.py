@@ -21,6 +21,14 @@ import numpy as np
 
 from flotsim import __version__
 from flotsim.case.build import GaugeSet, build_gauges
+from flotsim.io.layouts import (
+    DEBRIS_COLUMNS,
+    GAUGE_COLUMNS,
+    IMPACT_COLUMNS,
+    STRUCTURE_COLUMNS,
+    STRUCTURE_DEBRIS_COLUMNS,
+    header,
+)
 from flotsim.io.netcdf import FieldWriter
 from flotsim.io.tables import CsvWriter
 from flotsim.model import BodyModel, Model
@@ -32,10 +40,10 @@ if TYPE_CHECKING:
     from flotsim.coupling.model import CoupledModel
     from flotsim.dem import ImpactEvent
 
-GAUGE_HEADER = ["time", "gauge", "depth", "level", "u", "v"]
-STRUCTURE_HEADER = ["time", "structure", "fx", "fy"]
-DEBRIS_HEADER = ["time", "body", "x", "y", "heading", "u", "v", "omega", "draft", "grounded"]
-IMPACT_HEADER = ["time", "body", "target", "normal_force", "impulse", "contact_stiffness"]
+GAUGE_HEADER = header(GAUGE_COLUMNS)
+STRUCTURE_HEADER = header(STRUCTURE_COLUMNS)
+DEBRIS_HEADER = header(DEBRIS_COLUMNS)
+IMPACT_HEADER = header(IMPACT_COLUMNS)
 
 
 def scheduled_outputs(case: Case, model: Model, out: Path) -> list:
@@ -135,9 +143,8 @@ class StructureForceOutput:
         self.interval = interval
         self.names = names
         self.debris = debris
-        header = STRUCTURE_HEADER + (["fx_fluid", "fy_fluid", "fx_debris", "fy_debris"]
-                                     if debris else [])
-        self._writer = CsvWriter(path, header)
+        names = STRUCTURE_HEADER + (header(STRUCTURE_DEBRIS_COLUMNS) if debris else [])
+        self._writer = CsvWriter(path, names)
 
     def sample(self, model: Model | BodyModel) -> dict[str, np.ndarray]:
         """The forces of the last step (N, each shape (n, 2)): ``fluid``, and ``contact``

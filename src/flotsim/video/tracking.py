@@ -29,6 +29,7 @@ import numpy as np
 import pandas as pd
 
 from flotsim.errors import UserError
+from flotsim.io.layouts import TRACK_COLUMNS, header
 from flotsim.video.calibration import Calibration, load_calibration
 from flotsim.video.detection import (
     Detector,
@@ -40,7 +41,7 @@ from flotsim.video.detection import (
 from flotsim.video.reader import VideoReader
 
 #: the columns of a trajectory file, in order (its header, exactly).
-TRAJECTORY_COLUMNS = ("time", "x", "y", "pixel_u", "pixel_v", "detected")
+TRAJECTORY_COLUMNS = tuple(header(TRACK_COLUMNS))
 #: background-subtraction methods of :func:`track_video`.
 BACKGROUND_METHODS = ("none", "median", "mog2")
 #: number of frames sampled for the median background.

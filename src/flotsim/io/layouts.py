@@ -1,0 +1,149 @@
+"""The columns of flotsim's CSV outputs, declared once (public contract).
+
+The writers take their headers from here (:data:`GAUGE_COLUMNS` gives ``gauges.csv`` its
+header, and so on), and the documentation's output reference is generated from the same
+declarations (:func:`output_reference_markdown`), together with the CF attributes of the
+NetCDF variables (:data:`flotsim.io.netcdf.FIELD_VARIABLE_ATTRS`,
+:data:`flotsim.io.maxima.MAXIMA_VARIABLE_ATTRS`), so a column cannot be missing from the docs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+__all__ = ["Column", "CSV_OUTPUTS", "DEBRIS_COLUMNS", "GAUGE_COLUMNS", "IMPACT_COLUMNS",
+           "STRUCTURE_COLUMNS", "STRUCTURE_DEBRIS_COLUMNS", "TRACK_COLUMNS", "header",
+           "output_reference_markdown"]
+
+
+@dataclass(frozen=True)
+class Column:
+    """One column of a CSV output: its name, SI unit (empty for names and flags) and
+    meaning."""
+
+    name: str
+    unit: str
+    meaning: str
+
+
+GAUGE_COLUMNS = (
+    Column("time", "s", "simulated time (every `[time] gauge_interval`)"),
+    Column("gauge", "", "gauge name (`[[gauges]] name`)"),
+    Column("depth", "m", "water depth"),
+    Column("level", "m", "water level, absolute (bed + depth)"),
+    Column("u", "m s-1", "depth-averaged velocity, x component (0 where dry)"),
+    Column("v", "m s-1", "depth-averaged velocity, y component (0 where dry)"),
+)
+
+STRUCTURE_COLUMNS = (
+    Column("time", "s", "simulated time"),
+    Column("structure", "", "structure name"),
+    Column("fx", "N", "horizontal force on the structure, x component (water and debris)"),
+    Column("fy", "N", "horizontal force on the structure, y component (water and debris)"),
+)
+
+#: the columns ``structure_forces.csv`` adds in a case with debris
+STRUCTURE_DEBRIS_COLUMNS = (
+    Column("fx_fluid", "N", "force of the water, x component"),
+    Column("fy_fluid", "N", "force of the water, y component"),
+    Column("fx_debris", "N", "force of the bodies in contact, x component"),
+    Column("fy_debris", "N", "force of the bodies in contact, y component"),
+)
+
+DEBRIS_COLUMNS = (
+    Column("time", "s", "simulated time"),
+    Column("body", "", "body name (`[[debris]] name`)"),
+    Column("x", "m", "body centre, x"),
+    Column("y", "m", "body centre, y"),
+    Column("heading", "degree", "heading of the log axis or box length, counter-clockwise "
+                                "from +x"),
+    Column("u", "m s-1", "body velocity, x component"),
+    Column("v", "m s-1", "body velocity, y component"),
+    Column("omega", "rad s-1", "yaw rate, counter-clockwise"),
+    Column("draft", "m", "draft below the water surface"),
+    Column("grounded", "", "1 while the body rests on the bed, else 0"),
+)
+
+IMPACT_COLUMNS = (
+    Column("time", "s", "time the contact event began (its first touching sub-step)"),
+    Column("body", "", "body name"),
+    Column("target", "", "what it struck: a structure's name or a side (`wall_west`, "
+                         "`wall_east`, `wall_south`, `wall_north`)"),
+    Column("normal_force", "N", "peak normal contact force of the event"),
+    Column("impulse", "N s", "normal impulse of the whole event"),
+    Column("contact_stiffness", "N m-1", "the normal stiffness k of that contact; an "
+                                         "undamped impact at speed v peaks at v √(k m)"),
+)
+
+#: ``flotsim track``'s trajectory file
+TRACK_COLUMNS = (
+    Column("time", "s", "video time from `--start`"),
+    Column("x", "m", "body position on the floor, x (calibration coordinates)"),
+    Column("y", "m", "body position on the floor, y"),
+    Column("pixel_u", "px", "blob centre in the image, column"),
+    Column("pixel_v", "px", "blob centre in the image, row"),
+    Column("detected", "", "1 where the body was found in the frame, 0 where interpolated"),
+)
+
+#: every CSV output: (file, when it is written, columns)
+CSV_OUTPUTS: tuple[tuple[str, str, Sequence[Column]], ...] = (
+    ("gauges.csv", "cases with `[[gauges]]`; long format, one row per gauge and time",
+     GAUGE_COLUMNS),
+    ("structure_forces.csv", "cases with `[[structures]]`; the four `_fluid`/`_debris` "
+     "columns only with debris", STRUCTURE_COLUMNS + STRUCTURE_DEBRIS_COLUMNS),
+    ("debris.csv", "cases with debris; rows while the body is in the domain",
+     DEBRIS_COLUMNS),
+    ("impacts.csv", "cases with debris; one row per contact event of a body with a wall "
+     "or a structure", IMPACT_COLUMNS),
+    ("TRAJ.csv", "written by `flotsim track`; one row per video frame", TRACK_COLUMNS),
+)
+
+
+def header(columns: Sequence[Column]) -> list[str]:
+    """The header row of a CSV output: its column names, in order."""
+    return [c.name for c in columns]
+
+
+def _variables_table(attrs: Mapping[str, Mapping[str, str]], dims: str) -> list[str]:
+    lines = ["| variable | dims | units | long_name | standard_name |",
+             "|---|---|---|---|---|"]
+    for name, a in attrs.items():
+        lines.append(f"| `{name}` | {dims} | {a.get('units', '')} | {a.get('long_name', '')} | "
+                     f"{a.get('standard_name', '')} |")
+    return lines
+
+
+def output_reference_markdown() -> str:
+    """The output reference as MyST Markdown: every CSV column and NetCDF variable."""
+    from flotsim.io.maxima import MAXIMA_VARIABLE_ATTRS
+    from flotsim.io.netcdf import BODY_VARIABLE_ATTRS, FIELD_VARIABLE_ATTRS
+
+    lines = ["# Output reference", "",
+             "Generated from the declarations the writers use (`flotsim.io.layouts`, and the "
+             "CF attributes of `flotsim.io.netcdf` and `flotsim.io.maxima`) when the "
+             "documentation is built. What each file is for, and how output times work, is "
+             "in the [user guide](../guide/outputs.md).", ""]
+    for name, when, columns in CSV_OUTPUTS:
+        lines += [f"## `{name}`", "", when[0].upper() + when[1:] + ".", "",
+                  "| column | unit | meaning |", "|---|---|---|"]
+        lines += [f"| `{c.name}` | {c.unit} | {c.meaning} |" for c in columns]
+        lines.append("")
+    lines += ["## `fields.nc`", "",
+              "NetCDF4, CF-1.8, float64; dims `(time, y, x)` (1D: `(time, x)`), cell-centre "
+              "coordinates `x`, `y` (m) and `time` (s). With debris also the bodies: "
+              "`body` (names) and `body_<key>` on `(time, body)`, static `body_<key>` on "
+              "`(body,)`.", ""]
+    fields = {k: v for k, v in FIELD_VARIABLE_ATTRS.items() if k != "bed"}
+    lines += _variables_table({"bed": FIELD_VARIABLE_ATTRS["bed"]}, "(y, x)")
+    lines += _variables_table(fields, "(time, y, x)")[2:]
+    lines.append("")
+    lines += ["Body variables (`body_` + name):", ""]
+    lines += _variables_table(BODY_VARIABLE_ATTRS, "(time, body) or (body,)")
+    lines += ["", "## `maxima.nc`", "",
+              "Written once at the end of the run (also after a blow-up), to a temporary name "
+              "then renamed; on `(y, x)` (1D: `(x,)`), with `bed` and the coordinates as in "
+              "`fields.nc`; global attribute `arrival_depth` (m).", ""]
+    lines += _variables_table(MAXIMA_VARIABLE_ATTRS, "(y, x)")
+    lines.append("")
+    return "\n".join(lines)
