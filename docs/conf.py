@@ -39,12 +39,15 @@ extensions = [
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
-exclude_patterns = ["_build", "**.ipynb_checkpoints", "gallery/*.md5", "gallery/*.py",
+exclude_patterns = ["_build", "**.ipynb_checkpoints", "validation/report/*.md", "gallery/*.md5", "gallery/*.py",
                     "gallery/*.ipynb", "gallery/*.zip", "sg_execution_times.rst"]
 root_doc = "index"
 
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]
 myst_heading_anchors = 3
+#: sphinx-argparse's domain cannot resolve MyST's "any" cross-references; MyST says so once
+#: per link, about a domain no link here targets
+suppress_warnings = ["myst.domains"]
 
 autodoc_member_order = "bysource"
 autodoc_typehints = "none"

@@ -281,7 +281,7 @@ def reference_markdown(tables: list[Table] | None = None) -> str:
              "Generated from the schema (`flotsim.case.schema`) when the documentation is "
              "built: every key a case file may hold, its type, default, unit (SI), allowed "
              "values and meaning. Unknown keys are refused. Levels are absolute, in the datum "
-             "of the bed. See the [user guide](../guide/case-files.md) for how the keys work "
+             "of the bed. See the [user guide](/guide/case-files.md) for how the keys work "
              "together.", ""]
     for table in tables:
         if table.model is CaseSchema:

@@ -78,12 +78,15 @@ IMPACT_COLUMNS = (
 
 #: ``flotsim track``'s trajectory file
 TRACK_COLUMNS = (
-    Column("time", "s", "video time from `--start`"),
-    Column("x", "m", "body position on the floor, x (calibration coordinates)"),
-    Column("y", "m", "body position on the floor, y"),
-    Column("pixel_u", "px", "blob centre in the image, column"),
-    Column("pixel_v", "px", "blob centre in the image, row"),
-    Column("detected", "", "1 where the body was found in the frame, 0 where interpolated"),
+    Column("time", "s", "frame index / fps, counted from the first frame of the video"),
+    Column("x", "m", "floor position of the body, x (the calibration's flume coordinates; "
+                     "empty in a long gap)"),
+    Column("y", "m", "floor position of the body, y"),
+    Column("pixel_u", "px", "image position (column): the projection of x, y through the "
+                            "calibration"),
+    Column("pixel_v", "px", "image position (row)"),
+    Column("detected", "", "1 when the body was found in the frame; 0 when not (a short gap "
+                           "is filled by linear interpolation)"),
 )
 
 #: every CSV output: (file, when it is written, columns)
@@ -123,7 +126,7 @@ def output_reference_markdown() -> str:
              "Generated from the declarations the writers use (`flotsim.io.layouts`, and the "
              "CF attributes of `flotsim.io.netcdf` and `flotsim.io.maxima`) when the "
              "documentation is built. What each file is for, and how output times work, is "
-             "in the [user guide](../guide/outputs.md).", ""]
+             "in the [user guide](/guide/outputs.md).", ""]
     for name, when, columns in CSV_OUTPUTS:
         lines += [f"## `{name}`", "", when[0].upper() + when[1:] + ".", "",
                   "| column | unit | meaning |", "|---|---|---|"]

@@ -151,7 +151,7 @@ def run_suite(data: Path | str | None = None, out: Path | str | None = "flotsim-
     path = None
     if out is not None:
         out = prepare_output_dir(Path(out), overwrite,
-                                 extra_outputs=("report.md", "validation.csv"))
+                                 extra_outputs=("report.md", "validation.csv", "about.json"))
         path = out / "report.md"
     outcomes = []
     for name in names:
@@ -164,7 +164,29 @@ def run_suite(data: Path | str | None = None, out: Path | str | None = "flotsim-
     if out is not None:
         path.write_text(report.markdown(), encoding="utf-8")
         _write_csv(out / "validation.csv", report)
+        _write_about(out / "about.json", report, data)
     return report
+
+
+def _write_about(path: Path, report: Report, data: Path | None) -> None:
+    """``about.json``: when, where and on what the report was made, and each case's title,
+    run time and plots (what the documentation's validation page is generated from)."""
+    import datetime
+    import json
+
+    from flotsim import __version__
+    from flotsim.benchmark import machine_description
+
+    about = {
+        "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
+        "machine": machine_description(),
+        "flotsim": __version__,
+        "data": data is not None,
+        "cases": [{"name": o.name, "title": o.title, "seconds": round(o.seconds, 1),
+                   "skipped": o.skipped, "plots": [p.name for p in o.plots]}
+                  for o in report.outcomes],
+    }
+    path.write_text(json.dumps(about, indent=1) + "\n", encoding="utf-8")
 
 
 def _write_csv(path: Path, report: Report) -> None:

@@ -1,7 +1,7 @@
 """The README's "from GIS data" picture: the synthetic site of ``tests/gis/site.py`` run for
 60 s, its maximum depth and the debris tracks.
 
-Run from the repository root: ``python docs/make_gis_figure.py [OUT_DIR]``.  The maximum
+Run from the repository root: ``python docs/images/make_gis_figure.py [OUT_DIR]``.  The maximum
 depth is the maximum over the 1 s records of ``fields.nc`` (``maxima.nc``, tracked at every
 step, replaces it where the maxima writer is merged: then ``max_depth.tif`` is drawn).
 """
@@ -19,7 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 from flotsim.cli import main  # noqa: E402
 from tests.gis import site  # noqa: E402
 
@@ -53,7 +53,7 @@ def figure(out_dir: Path) -> Path:
     ax.set_ylabel(f"northing - {site.Y0:.0f} m")
     ax.set_title("GIS site: maximum depth over 60 s (from fields.nc, 1 s records), "
                  "buildings and 203 debris tracks", fontsize=9)
-    path = Path(__file__).parent / "images" / "gis-site.png"
+    path = Path(__file__).parent / "gis-site.png"
     fig.savefig(path, dpi=110, bbox_inches="tight")
     return path
 
