@@ -21,7 +21,7 @@ import xarray as xr  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 from flotsim.cli import main  # noqa: E402
-from tests.gis import site  # noqa: E402
+from flotsim.scenarios import gis_site as site  # noqa: E402
 
 
 def figure(out_dir: Path) -> Path:

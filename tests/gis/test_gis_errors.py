@@ -11,7 +11,7 @@ pytest.importorskip("rasterio")
 gpd = pytest.importorskip("geopandas")
 
 from flotsim.cli import main  # noqa: E402
-from tests.gis import site  # noqa: E402
+from flotsim.scenarios import gis_site as site  # noqa: E402
 
 pytestmark = [pytest.mark.filterwarnings("ignore::PendingDeprecationWarning"),
               pytest.mark.filterwarnings("ignore:'crs' was not provided:UserWarning")]

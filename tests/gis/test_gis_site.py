@@ -19,7 +19,7 @@ import xarray as xr  # noqa: E402
 
 import flotsim  # noqa: E402
 from flotsim.cli import main  # noqa: E402
-from tests.gis import site  # noqa: E402
+from flotsim.scenarios import gis_site as site  # noqa: E402
 
 pytestmark = pytest.mark.filterwarnings("ignore::PendingDeprecationWarning")
 

@@ -16,7 +16,7 @@ from shapely.geometry import Polygon  # noqa: E402
 import flotsim  # noqa: E402
 from flotsim.case.sources import _footprint  # noqa: E402
 from flotsim.errors import CaseError  # noqa: E402
-from tests.gis import site  # noqa: E402
+from flotsim.scenarios import gis_site as site  # noqa: E402
 
 pytestmark = pytest.mark.filterwarnings("ignore::PendingDeprecationWarning")
 

@@ -12,7 +12,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from video_synthetic import (
+
+from flotsim.video.synthetic import (
     FPS,
     HEIGHT,
     N_FRAMES,

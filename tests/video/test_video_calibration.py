@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from video_synthetic import FLUME_WIDTH, TAPE_X, camera_homography, project, write_tape_calibration
 
 from flotsim.video import (
     Calibration,
@@ -12,6 +11,13 @@ from flotsim.video import (
     fit_homography,
     load_calibration,
     tape_mark_pairs,
+)
+from flotsim.video.synthetic import (
+    FLUME_WIDTH,
+    TAPE_X,
+    camera_homography,
+    project,
+    write_tape_calibration,
 )
 
 #: floor points where the fitted and the true camera are compared, shape (n, 2).

@@ -11,9 +11,9 @@ import sys
 
 import numpy as np
 import pytest
-from video_synthetic import FLUME_WIDTH, TAPE_X, camera_homography, project
 
 from flotsim.cli import build_parser
+from flotsim.video.synthetic import FLUME_WIDTH, TAPE_X, camera_homography, project
 
 pytest.importorskip("cv2")
 

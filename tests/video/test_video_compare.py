@@ -7,9 +7,9 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
-from video_synthetic import path as true_path
 
 from flotsim.video import compare_trajectory, read_trajectory, write_trajectory
+from flotsim.video.synthetic import path as true_path
 
 DEBRIS_HEADER = "time,body,x,y,heading,u,v,omega,draft,grounded"
 

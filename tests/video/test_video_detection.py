@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from video_synthetic import camera_homography, log_corners, project
 
 from flotsim.errors import UserError
 from flotsim.video import COLOUR_PRESETS, Calibration, fill_gaps, parse_hsv, preset_target
@@ -15,6 +14,7 @@ from flotsim.video.detection import (
     largest_blob,
     world_centroid,
 )
+from flotsim.video.synthetic import camera_homography, log_corners, project
 
 cv2 = pytest.importorskip("cv2")
 

@@ -7,9 +7,9 @@ import re
 import numpy as np
 import pandas as pd
 import pytest
-from video_synthetic import FPS, HEIGHT, LONG_GAP, N_FRAMES, SHORT_GAP, WIDTH
 
 from flotsim.video import load_calibration, preset_target, read_trajectory, track_video
+from flotsim.video.synthetic import FPS, HEIGHT, LONG_GAP, N_FRAMES, SHORT_GAP, WIDTH
 
 cv2 = pytest.importorskip("cv2")
 

@@ -1,4 +1,4 @@
-"""Synthetic flume videos for the video tests (rendering helpers).
+"""Synthetic flume videos with known debris paths (for the video tests and the gallery).
 
 A pinhole camera above the middle of the flume looks downstream and down at 45° (a
 one-point perspective: the floor edges converge at a vanishing point above the image).  The
