@@ -15,6 +15,7 @@ per structure the exceedance curve of the peak force.
 # %%
 # Run the ensemble
 # ----------------
+import shutil
 import tomllib
 from pathlib import Path
 
@@ -29,7 +30,8 @@ source = next(p for p in [here.parent / "ensemble-flume.toml", Path("examples/en
 spec = tomllib.loads(source.read_text())
 spec["ensemble"]["members"] = 16
 folder = Path("gallery-runs/ensemble")
-folder.mkdir(parents=True, exist_ok=True)
+shutil.rmtree(folder, ignore_errors=True)   # a fresh ensemble each time the page is built
+folder.mkdir(parents=True)
 (folder / "case.toml").write_text(tomli_w.dumps(spec))
 result = run_ensemble(folder / "case.toml", folder / "out", workers=2, progress=False,
                       echo=lambda *a: None)
