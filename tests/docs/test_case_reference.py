@@ -118,3 +118,19 @@ def test_builtin_case_validates_and_round_trips_through_cases_show(name, capsys)
     assert main(["cases", "show", name]) == 0
     shown = capsys.readouterr().out
     assert loads(shown, base_dir=builtin.folder()).spec == case.spec
+
+
+def test_every_summary_key_a_run_writes_is_in_the_output_reference(tmp_path):
+    """``summary.json`` of a flow run and of a coupled run with structures: every key is
+    declared (and so documented) in ``flotsim.io.layouts.SUMMARY_KEYS``."""
+    import json
+
+    from flotsim import run
+    from flotsim.io.layouts import SUMMARY_KEYS
+
+    declared = {c.name for c in SUMMARY_KEYS}
+    for name in ("dam-break-1d", "xiong2018-case1-D2-2d"):
+        case = load_case(name).replace(time={"end": 0.05, "output_interval": 0.05})
+        run(case, out=tmp_path / name, overwrite=True, plots=False)
+        keys = set(json.loads((tmp_path / name / "summary.json").read_text()))
+        assert keys <= declared, f"{name}: undeclared summary keys {sorted(keys - declared)}"

@@ -13,8 +13,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 __all__ = ["Column", "CSV_OUTPUTS", "DEBRIS_COLUMNS", "GAUGE_COLUMNS", "IMPACT_COLUMNS",
-           "STRUCTURE_COLUMNS", "STRUCTURE_DEBRIS_COLUMNS", "TRACK_COLUMNS", "header",
-           "output_reference_markdown"]
+           "SUMMARY_KEYS", "STRUCTURE_COLUMNS", "STRUCTURE_DEBRIS_COLUMNS", "TRACK_COLUMNS",
+           "header", "output_reference_markdown"]
 
 
 @dataclass(frozen=True)
@@ -89,6 +89,55 @@ TRACK_COLUMNS = (
                            "is filled by linear interpolation)"),
 )
 
+#: the top-level keys of ``summary.json`` (nested tables are described in their meaning)
+SUMMARY_KEYS = (
+    Column("case", "", "the case's name"),
+    Column("status", "", "`completed`, `interrupted`, `blew up` or `failed`"),
+    Column("error", "", "the blow-up or write error, when there was one"),
+    Column("interruption", "", "the signal that stopped the run, when it was interrupted"),
+    Column("dimensions", "", "1 or 2"),
+    Column("grid", "", "`nx`, `ny` (cells) and `cell_size` (m)"),
+    Column("cells", "", "number of cells"),
+    Column("crs", "", "the case's coordinate reference system (GIS cases)"),
+    Column("steps", "", "time steps taken"),
+    Column("redone_steps", "", "`ctu` steps redone as two half steps (0 for other schemes)"),
+    Column("simulated_time", "s", "time reached"),
+    Column("wall_seconds", "s", "wall time of the run loop"),
+    Column("compile_ahead_seconds", "s", "kernels compiled ahead by a cold run (0 when cached)"),
+    Column("cell_updates_per_second", "s-1", "cells × steps / wall_seconds"),
+    Column("min_time_step", "s", "smallest stable (CFL) step, before shortening to outputs"),
+    Column("max_time_step", "s", "largest stable (CFL) step"),
+    Column("min_step_taken", "s", "smallest step taken, shortened ones included"),
+    Column("initial_volume", "m3", "water volume at the start (m² in 1D, per metre of width)"),
+    Column("final_volume", "m3", "water volume at the end"),
+    Column("boundary_outflow_volume", "m3", "net volume that left through the sides"),
+    Column("clipped_volume", "m3", "volume added by clipping negative depths (round-off)"),
+    Column("relative_mass_error", "", "(final − initial + outflow) / initial volume"),
+    Column("numba_threads", "", "`adaptive`, `max_threads`, `changes` and "
+                                "`wall_seconds_by_threads`: the threads the run held"),
+    Column("parallel", "", "under MPI: process grid, load balance, halo, processes, threads"),
+    Column("bodies", "", "number of bodies at the start"),
+    Column("bodies_in_domain", "", "bodies still in the domain at the end"),
+    Column("bodies_removed", "", "bodies that left through open sides"),
+    Column("debris_two_way", "", "whether the bodies acted on the flow"),
+    Column("debris_force_model", "", "`pressure` or `drag`"),
+    Column("debris_contact_stiffness", "", "the global contact stiffness (N m-1), where it "
+                                           "came from, and the range of the bodies' own"),
+    Column("debris_impacts", "", "rows of impacts.csv"),
+    Column("debris_impulse_to_flow", "N s", "[x, y] impulse the bodies gave the flow"),
+    Column("debris_unbalanced_impulse", "N s", "[x, y] exchange residual"),
+    Column("debris_relative_momentum_imbalance", "", "exchange residual over the exchanged "
+                                                     "impulse"),
+    Column("debris_momentum_ledger", "N s", "the terms that close the flow–body and the "
+                                            "bodies' momentum balances, [x, y] each"),
+    Column("debris_sleeping_body_steps", "", "body steps that skipped the exchange"),
+    Column("debris_phase_seconds", "s", "wall time of flow, forces, counter_forces and dem"),
+    Column("dem_substeps", "", "DEM sub-steps taken"),
+    Column("dem_contact_steps", "", "flow steps with a contact"),
+    Column("dem_max_substeps_per_step", "", "largest number of sub-steps in one flow step"),
+    Column("max_overlap_ratio", "", "largest contact overlap over the body's radius"),
+)
+
 #: every CSV output: (file, when it is written, columns)
 CSV_OUTPUTS: tuple[tuple[str, str, Sequence[Column]], ...] = (
     ("gauges.csv", "cases with `[[gauges]]`; long format, one row per gauge and time",
@@ -148,5 +197,10 @@ def output_reference_markdown() -> str:
               "then renamed; on `(y, x)` (1D: `(x,)`), with `bed` and the coordinates as in "
               "`fields.nc`; global attribute `arrival_depth` (m).", ""]
     lines += _variables_table(MAXIMA_VARIABLE_ATTRS, "(y, x)")
+    lines += ["", "## `summary.json`", "",
+              "Written at the end of the run, and after a blow-up, an interruption or a write "
+              "error (with `status` and `error` saying which).", "",
+              "| key | unit | meaning |", "|---|---|---|"]
+    lines += [f"| `{c.name}` | {c.unit} | {c.meaning} |" for c in SUMMARY_KEYS]
     lines.append("")
     return "\n".join(lines)
