@@ -39,8 +39,9 @@ extensions = [
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
-exclude_patterns = ["_build", "**.ipynb_checkpoints", "validation/report/*.md", "gallery/*.md5", "gallery/*.py",
-                    "gallery/*.ipynb", "gallery/*.zip", "sg_execution_times.rst"]
+exclude_patterns = ["_build", "**.ipynb_checkpoints", "validation/report/*.md",
+                    "gallery/*.md5", "gallery/*.py", "gallery/*.ipynb", "gallery/*.zip",
+                    "sg_execution_times.rst"]
 root_doc = "index"
 
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]

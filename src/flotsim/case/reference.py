@@ -56,7 +56,15 @@ class Table:
 
     @property
     def title(self) -> str:
-        """The first place the table appears."""
+        """Where the table appears: ``[boundaries] west | east | south | north = {...}``
+        for places that differ in one word only, else the first place."""
+        words = [p.split(" ") for p in self.places]
+        if len(words) > 1 and len({len(w) for w in words}) == 1:
+            differ = [k for k in range(len(words[0])) if len({w[k] for w in words}) > 1]
+            if len(differ) == 1:
+                k = differ[0]
+                return " ".join(words[0][:k] + [" | ".join(w[k] for w in words)]
+                                + words[0][k + 1:])
         return self.places[0]
 
 
@@ -258,7 +266,7 @@ def _allowed(f: FieldInfo) -> str:
     if choices and len(_alternatives(f.annotation)) <= len(choices) + 1:
         parts.insert(0, " \\| ".join(choices))
     elif choices:
-        parts.insert(0, "or " + " \\| ".join(choices))
+        parts.insert(0, " \\| ".join(choices) + ", or a table (below)")
     seen: list[str] = []
     for p in parts:
         if p not in seen:
@@ -292,7 +300,7 @@ def reference_markdown(tables: list[Table] | None = None) -> str:
         doc = (table.model.__doc__ or "").strip().split("\n\n")[0].replace("\n", " ")
         if doc and table.model is not CaseSchema:
             lines += [_rst_to_md(doc), ""]
-        if len(table.places) > 1:
+        if len(table.places) > 1 and table.title == table.places[0]:
             lines += ["Also: " + ", ".join(f"`{p}`" for p in table.places[1:]) + ".", ""]
         lines += ["| key | type | default | unit | allowed | meaning |",
                   "|---|---|---|---|---|---|"]
