@@ -209,12 +209,20 @@ def _series(case: Case, spec, key: str) -> tuple[np.ndarray, np.ndarray]:
     return t, val + spec.offset
 
 
-def _condition(case: Case, spec, key: str) -> Boundary:
-    """The :class:`Boundary` of one side or segment specification."""
+def _condition(case: Case, spec, key: str, side: str | None = None,
+               span: tuple[float, float] | None = None) -> Boundary:
+    """The :class:`Boundary` of one side or segment specification (``side`` and, for a
+    segment, ``span``: where it lies, for a file varying along the side)."""
     if isinstance(spec, str):
         return Boundary(spec)
     if spec.type in ("wall", "open"):
         return Boundary(spec.type)
+    if getattr(spec, "variable", None) is not None:
+        from flotsim.case.forcing import side_profile
+
+        profile = side_profile(case, spec, key, side or spec.side, build_grid(case), span)
+        return Boundary(spec.type, profile.times, profile.value.max(axis=1),
+                        getattr(spec, "still_level", None), profile)
     t, val = _series(case, spec, key)
     if spec.type == "discharge" and np.any(val < 0.0):
         raise CaseError(f"{case.source}: {key}.file: q must be >= 0 (discharge into the "
@@ -224,7 +232,8 @@ def _condition(case: Case, spec, key: str) -> Boundary:
 
 def build_boundaries(case: Case) -> dict[str, Boundary]:
     """Boundary objects for the four sides."""
-    return {side: _condition(case, getattr(case.spec.boundaries, side), f"boundaries.{side}")
+    return {side: _condition(case, getattr(case.spec.boundaries, side), f"boundaries.{side}",
+                             side)
             for side in SIDES}
 
 
@@ -241,7 +250,8 @@ def build_segments(case: Case, grid: Grid) -> list[BoundarySegment]:
             raise CaseError(f"{case.source}: {key}: from {spec.from_} to {spec.to} m along the "
                             f"{spec.side} side covers no cell centre", key=f"{key}.from")
         out.append(BoundarySegment(spec.side, spec.from_, spec.to,
-                                   _condition(case, spec, key)))
+                                   _condition(case, spec, key, spec.side,
+                                              (spec.from_, spec.to))))
     return out
 
 

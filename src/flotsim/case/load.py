@@ -108,6 +108,9 @@ def from_dict(data: dict, base_dir: Path | str = ".", source: str = "<dict>",
     from flotsim.case.sources import expand_sources
 
     spec = expand_sources(spec, Path(base_dir), source)
+    from flotsim.case.gauge_lines import expand_gauge_lines
+
+    spec = expand_gauge_lines(spec)
     case = Case(spec=spec, base_dir=Path(base_dir), source=source, text=text)
     from flotsim.case.checks import check_case
 

@@ -149,6 +149,9 @@ class Solitary(_Strict):
 class InitialRegion(_Strict):
     """``[[initial]]``: water in a region (whole domain where no region key is given)."""
 
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False,
+                              populate_by_name=True)
+
     x: Pair | None = None
     y: Pair | None = None
     polygon: list[Pair] | None = None
@@ -163,6 +166,13 @@ class InitialRegion(_Strict):
     v: float = 0.0
     #: a solitary wave added on top of the region's still level
     solitary: Solitary | None = None
+    from_: str | None = Field(None, alias="from", description=(
+        "hot start: a NetCDF file (a flotsim fields.nc, or any CF file of level or depth "
+        "(m) and velocity u, v (m/s) on a grid in the case's coordinates) whose state at "
+        "``time`` is interpolated onto the grid"))
+    time: float | None = Field(None, description=(
+        "hot start: the time (s, the file's clock) of the state taken from ``from``; "
+        "omitted: the file's last"))
 
     @field_validator("x")
     @classmethod
@@ -188,26 +198,87 @@ class InitialRegion(_Strict):
 
     @model_validator(mode="after")
     def _one(self):
-        keys = ("level", "depth", "level_profile", "level_file")
-        given = [k for k in keys if getattr(self, k) is not None]
+        keys = ("level", "depth", "level_profile", "level_file", "from_")
+        given = [k.rstrip("_") for k in keys if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError(
-                "give exactly one of level, depth, level_profile, level_file"
+                "give exactly one of level, depth, level_profile, level_file, from"
                 + (f" (got {', '.join(given)})" if given else ""))
+        if self.from_ is not None:
+            other = [k for k in ("solitary",) if getattr(self, k) is not None]
+            other += [k for k in ("u", "v") if getattr(self, k) != 0.0]
+            if other:
+                raise ValueError(f"{other[0]} does not go with from (the file gives the "
+                                 "velocity)")
+        elif self.time is not None:
+            raise ValueError("time needs from")
         return self
+
+
+#: the keys of a side forced from a file varying along it (flotsim.case.forcing)
+FILE_FORCING_KEYS = ("variable", "u", "v", "hu", "hv", "crs", "time_offset",
+                     "reference_time", "stations")
 
 
 class _SeriesKeys(_Strict):
     """A time series from a CSV file instead of inline values: ``file`` (relative to the case
     file; first column time in s), ``column`` (default: the second) and ``offset`` (added to
-    the values, default 0)."""
+    the values, default 0).
+
+    With ``variable``, ``file`` instead holds values that vary along the side: a NetCDF
+    grid (time, x | y | y, x), stations (NetCDF with a station dimension and ``x``, ``y``)
+    or a CSV of stations in the long layout of ``gauges.csv`` (see
+    :mod:`flotsim.case.forcing`)."""
 
     file: str | None = None
     column: str | None = None
-    offset: float = 0.0
+    offset: float = Field(0.0, description="added to the values (m for levels, m^2/s for "
+                          "a discharge)")
+    variable: str | None = Field(None, description=(
+        "name of the value in a file varying along the side (NetCDF variable or CSV "
+        "column): level (m, absolute) or discharge into the domain (m^2/s)"))
+    u: str | None = Field(None, description=(
+        "level and wave sides: file variable of the x velocity (m/s) that enters"))
+    v: str | None = Field(None, description=(
+        "level and wave sides: file variable of the y velocity (m/s) that enters"))
+    hu: str | None = Field(None, description=(
+        "instead of u: file variable of the x unit discharge (m^2/s)"))
+    hv: str | None = Field(None, description=(
+        "instead of v: file variable of the y unit discharge (m^2/s)"))
+    crs: str | None = Field(None, description=(
+        "coordinate system of the file's x, y (\"EPSG:4326\"); needs grid.crs; "
+        "omitted: the case's"))
+    time_offset: float = Field(0.0, description=(
+        "the file's time (s) at the run's t = 0: run time = file time - time_offset"))
+    reference_time: str | None = Field(None, description=(
+        "ISO date and time of the run's t = 0, for a file whose time is a date "
+        "(\"2011-03-11T06:30:00\"); omitted: the date in the time units"))
+    stations: str | None = Field(None, description=(
+        "station files: only the stations whose name matches this pattern (\"west-*\", "
+        "fnmatch); omitted: all"))
 
     def _one_source(self, key: str):
         given = getattr(self, key) is not None
+        if self.variable is not None:
+            if given:
+                raise ValueError(f"give only one of {key}, variable")
+            if self.file is None:
+                raise ValueError("variable needs file")
+            if self.column is not None:
+                raise ValueError("column goes with a time series file, not with variable")
+            if self.u is not None and self.hu is not None:
+                raise ValueError("give only one of u, hu")
+            if self.v is not None and self.hv is not None:
+                raise ValueError("give only one of v, hv")
+            if (self.u or self.v) and (self.hu or self.hv):
+                raise ValueError("give velocities (u, v) or unit discharges (hu, hv), "
+                                 "not both")
+            return self
+        for k in FILE_FORCING_KEYS[1:]:
+            if getattr(self, k) not in (None, 0.0):
+                what = "a velocity without a level" if k in ("u", "v", "hu", "hv") else k
+                raise ValueError(f"{what}: {k} needs variable (the file's level or "
+                                 "discharge)")
         if given == (self.file is not None):
             raise ValueError(f"give exactly one of {key}, file")
         if self.column is not None and self.file is None:
@@ -234,6 +305,10 @@ class DischargeBoundary(_SeriesKeys):
 
     @model_validator(mode="after")
     def _source(self):
+        velocity = [k for k in ("u", "v", "hu", "hv") if getattr(self, k) is not None]
+        if velocity:
+            raise ValueError(f"{velocity[0]}: a discharge side takes no velocity (u, v, hu, "
+                             "hv go with level and wave sides)")
         return self._one_source("q")
 
 
@@ -329,6 +404,20 @@ class Gauge(_Strict):
     name: str = Field(min_length=1)
     x: float
     y: float | None = None
+
+
+class GaugeLine(_Strict):
+    """``[[gauge_lines]]``: a row of gauges ``<name>-1``, ``<name>-2``, ... from ``from`` to
+    ``to`` every ``spacing`` (the last at ``to`` when the length is a whole number of
+    spacings): e.g. along the side of an inner run that an outer run feeds."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False,
+                              populate_by_name=True)
+
+    name: str = Field(min_length=1, description="prefix of the gauge names")
+    from_: Pair = Field(alias="from", description="first gauge [x, y] (m)")
+    to: Pair = Field(description="end of the line [x, y] (m)")
+    spacing: PositiveFloat = Field(description="distance between gauges (m)")
 
 
 class StructureSpec(_Strict):
@@ -456,6 +545,7 @@ class CaseSchema(_Strict):
     boundaries: BoundariesSection = BoundariesSection()
     boundary_segments: list[SegmentSpec] = Field(default_factory=list)
     gauges: list[Gauge] = Field(default_factory=list)
+    gauge_lines: list[GaugeLine] = Field(default_factory=list)
     structures: list[StructureSpec] = Field(default_factory=list)
     output: OutputSection = OutputSection()
     debris_model: DebrisModelSection = DebrisModelSection()

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from flotsim.swe.forcing_files import SideProfile
 from flotsim.swe.kernels.bundles import INFLOW, PRESCRIBED, SOLID, TRANSMISSIVE
 
 SIDES = ("west", "east", "south", "north")
@@ -40,13 +41,17 @@ class Boundary:
     still_level : float or None
         ``wave`` only: the still-water level (m, absolute) about which the incoming wave is
         measured (its velocity is that of a simple wave entering still water at this level).
-        None: the first prescribed value.
+        None: the first prescribed value (with a ``profile``: its value at t = 0, per cell).
+    profile : SideProfile or None
+        Values varying along the side (:mod:`flotsim.swe.forcing_files`), used instead of
+        ``times``, ``values``; it may also prescribe the entering velocity.
     """
 
     type: str = "wall"
     times: np.ndarray = field(default_factory=lambda: np.zeros(1))
     values: np.ndarray = field(default_factory=lambda: np.zeros(1))
     still_level: float | None = None
+    profile: SideProfile | None = None
 
     @property
     def kind(self) -> int:
@@ -166,7 +171,8 @@ def side_cells(side: str, cells: slice = slice(None)) -> tuple[tuple, tuple, int
 
 def fill_prescribed_ghosts(side: str, bc: Boundary, t: float, eta: np.ndarray,
                            qx: np.ndarray, qy: np.ndarray, z: np.ndarray, g: float,
-                           h_dry: float, datum: float, cells: slice = slice(None)) -> None:
+                           h_dry: float, datum: float, cells: slice = slice(None),
+                           along: np.ndarray | None = None) -> None:
     """Set level and discharge of a prescribed side's ghost cells at time ``t`` (in place).
 
     Parameters
@@ -185,7 +191,13 @@ def fill_prescribed_ghosts(side: str, bc: Boundary, t: float, eta: np.ndarray,
         The model's internal datum (m, absolute): ``level_absolute = eta + datum``.
     cells : slice
         The cells along the side to fill (default: all).
+    along : (n,) array, optional
+        The coordinates (m) along the side of those cells' centres: needed when ``bc`` has a
+        ``profile``.
     """
+    if bc.profile is not None:
+        _fill_from_profile(side, bc, t, eta, qx, qy, z, g, h_dry, datum, cells, along)
+        return
     ghost, inside, axis, direction = side_cells(side, cells)
     z_in = z[inside]
     z[ghost] = z_in
@@ -215,8 +227,66 @@ def fill_prescribed_ghosts(side: str, bc: Boundary, t: float, eta: np.ndarray,
         qy[ghost], qx[ghost] = qn, qt
 
 
-def incoming_wave_state(level: float, still: float, z_b: np.ndarray, h_in: np.ndarray,
-                        w_in: np.ndarray, g: float) -> tuple[np.ndarray, np.ndarray]:
+def _fill_from_profile(side: str, bc: Boundary, t: float, eta: np.ndarray, qx: np.ndarray,
+                       qy: np.ndarray, z: np.ndarray, g: float, h_dry: float, datum: float,
+                       cells: slice, along: np.ndarray | None) -> None:
+    """:func:`fill_prescribed_ghosts` of a side whose values vary along it (``bc.profile``).
+
+    As with one value, but per cell, and where the profile gives the velocity it replaces the
+    interior's: a ``level`` side takes it as the ghost velocity; a ``wave`` side takes the
+    incoming Riemann invariant ``w + 2 c`` of the given level and velocity (the outgoing one
+    still from the interior, so outgoing waves leave), and where water enters, the given
+    tangential velocity.
+    """
+    if along is None:
+        raise ValueError("a side forced from a profile needs the cells' coordinates (along)")
+    profile = bc.profile
+    ghost, inside, axis, direction = side_cells(side, cells)
+    z_in = z[inside]
+    z[ghost] = z_in
+    h_in = np.maximum(eta[inside] - z_in, 0.0)
+    wet = h_in > h_dry
+    u_in = np.where(wet, qx[inside] / np.where(wet, h_in, 1.0), 0.0)
+    v_in = np.where(wet, qy[inside] / np.where(wet, h_in, 1.0), 0.0)
+    normal_in, tangent_in = (u_in, v_in) if axis == 1 else (v_in, u_in)
+    value, u_f, v_f = profile.at(t, along)
+    normal_f, tangent_f = (u_f, v_f) if axis == 1 else (v_f, u_f)
+    if bc.type == "discharge":
+        h_g = inflow_depth(value, h_in, direction * normal_in, g)
+        qn = direction * value
+        qt = np.zeros_like(h_g)
+    else:
+        h_f = np.maximum((value - datum) - z_in, 0.0)
+        if profile.discharge:  # hu, hv given: velocities where the file's level is wet
+            wet_f = h_f > h_dry
+            safe = np.where(wet_f, h_f, 1.0)
+            normal_f = None if normal_f is None else np.where(wet_f, normal_f / safe, 0.0)
+            tangent_f = None if tangent_f is None else np.where(wet_f, tangent_f / safe, 0.0)
+        if bc.type == "level":
+            h_g = h_f
+            qn = h_g * (normal_in if normal_f is None else normal_f)
+            qt = h_g * (tangent_in if tangent_f is None else tangent_f)
+        else:  # wave
+            if bc.still_level is None:
+                still = profile.value_at(0.0, along) - datum
+            else:
+                still = bc.still_level - datum
+            w_inc = None if normal_f is None else direction * normal_f
+            h_g, w_g = incoming_wave_state(value - datum, still, z_in, h_in,
+                                           direction * normal_in, g, w_inc)
+            qn = direction * h_g * w_g
+            enter = 0.0 if tangent_f is None else h_g * tangent_f
+            qt = np.where(w_g > 0.0, enter, h_g * tangent_in)
+    eta[ghost] = z_in + h_g
+    if axis == 1:
+        qx[ghost], qy[ghost] = qn, qt
+    else:
+        qy[ghost], qx[ghost] = qn, qt
+
+
+def incoming_wave_state(level: float | np.ndarray, still: float | np.ndarray,
+                        z_b: np.ndarray, h_in: np.ndarray, w_in: np.ndarray, g: float,
+                        w_inc: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Boundary depth and into-domain velocity of a characteristic (Flather-type) side.
 
     The incoming Riemann invariant ``R+ = w + 2 c`` is that of the prescribed incoming wave:
@@ -229,7 +299,7 @@ def incoming_wave_state(level: float, still: float, z_b: np.ndarray, h_in: np.nd
 
     Parameters
     ----------
-    level, still : float
+    level, still : float or (n,) arrays
         Incoming-wave level and still level (m), in the same datum as ``z_b``.
     z_b : (n,) array
         Bed of the boundary cells (m).
@@ -237,6 +307,9 @@ def incoming_wave_state(level: float, still: float, z_b: np.ndarray, h_in: np.nd
         Depth (m) and into-domain velocity (m/s) of the first interior cells.
     g : float
         Gravity (m/s^2).
+    w_inc : (n,) array, optional
+        The incoming wave's into-domain velocity (m/s), when known (a nested run's outer
+        velocity): then ``R+ = w_inc + 2 c_inc`` and ``still`` is not used.
 
     Returns
     -------
@@ -244,8 +317,11 @@ def incoming_wave_state(level: float, still: float, z_b: np.ndarray, h_in: np.nd
         Depth (m) and into-domain velocity (m/s) of the boundary state.
     """
     c_inc = np.sqrt(g * np.maximum(level - z_b, 0.0))
-    c_0 = np.sqrt(g * np.maximum(still - z_b, 0.0))
-    r_plus = 2.0 * (c_inc - c_0) + 2.0 * c_inc
+    if w_inc is None:
+        c_0 = np.sqrt(g * np.maximum(still - z_b, 0.0))
+        r_plus = 2.0 * (c_inc - c_0) + 2.0 * c_inc
+    else:
+        r_plus = w_inc + 2.0 * c_inc
     c_in = np.sqrt(g * h_in)
     r_minus = w_in - 2.0 * c_in
     c_b = np.maximum(0.25 * (r_plus - r_minus), 0.0)

@@ -566,8 +566,11 @@ class ShallowWaterModel(Model):
         t = self.time + 0.5 * dt
         for side, cells, bc in self._conditions:
             if bc.prescribed:
+                along = None if bc.profile is None else \
+                    (self.grid.y if side in ("west", "east") else self.grid.x)[cells]
                 fill_prescribed_ghosts(side, bc, t, self._eta, self._qx, self._qy,
-                                       self._z, p.gravity, p.dry_depth, self.datum, cells)
+                                       self._z, p.gravity, p.dry_depth, self.datum, cells,
+                                       along)
 
     def time_step(self, dt: float) -> StepStats:
         """Advance the flow by ``dt`` seconds (MUSCL-Hancock predictor and corrector).
