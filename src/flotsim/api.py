@@ -274,5 +274,8 @@ def _summary(case: Case, sim: Simulation, flow: Any, initial_volume: float,
     }
     if case.spec.grid.crs:
         summary["crs"] = case.spec.grid.crs
+    if getattr(flow, "hot_start", None):
+        # [[initial]] from: the water volume the interpolation onto the grid changed
+        summary["hot_start"] = flow.hot_start
     summary.update(model.summary())
     return json.loads(json.dumps(summary, default=float))

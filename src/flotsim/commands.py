@@ -61,6 +61,13 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(f"{case.spec.name}: {s['steps']} steps to t = {s['simulated_time']:.4g} s in "
               f"{s['wall_seconds']:.2f} s ({s['cell_updates_per_second'] / 1e6:.1f} M cell "
               f"updates/s), relative mass error {s['relative_mass_error']:.2e}")
+        for hot in s.get("hot_start", []):
+            change = ("the file's volume is not known (no depth)"
+                      if hot["source_volume"] is None else
+                      f"{hot['source_volume']:.6g} m^3 in the file, change "
+                      f"{hot['relative_volume_change']:+.2e}")
+            print(f"hot start from {hot['file']} at t = {hot['time']:g} s: water volume "
+                  f"{hot['volume']:.6g} m^3 on the grid ({change})")
         print(f"outputs in {result.out}/")
     return 0
 

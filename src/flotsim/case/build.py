@@ -132,14 +132,28 @@ def _region_mask(region, grid: Grid) -> np.ndarray:
     return mask
 
 
-def build_initial_state(case: Case, grid: Grid, bed: np.ndarray
+def build_initial_state(case: Case, grid: Grid, bed: np.ndarray,
+                        reports: list[dict] | None = None
                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Initial level (m) and velocities (m/s), each (ny, nx); dry where no region applies."""
+    """Initial level (m) and velocities (m/s), each (ny, nx); dry where no region applies.
+    The report of each hot start (``from``, :mod:`flotsim.case.hotstart`) is appended to
+    ``reports``."""
     level = bed.copy()
     u = np.zeros_like(bed)
     v = np.zeros_like(bed)
     for k, region in enumerate(case.spec.initial):
         mask = _region_mask(region, grid)
+        if region.from_ is not None:
+            from flotsim.case.hotstart import hot_start_state
+
+            value, fu, fv, covered, report = hot_start_state(case, k, region, grid, bed)
+            mask &= covered
+            if reports is not None:
+                reports.append(report)
+            level = np.where(mask, value, level)
+            u = np.where(mask, fu, u)
+            v = np.where(mask, fv, v)
+            continue
         if region.level is not None:
             value = np.full_like(bed, region.level)
         elif region.depth is not None:
@@ -290,6 +304,8 @@ class FlowParts:
     level: np.ndarray
     u: np.ndarray
     v: np.ndarray
+    #: the reports of the hot starts (``[[initial]] from``), see :mod:`flotsim.case.hotstart`
+    hot_start: tuple[dict, ...] = ()
 
 
 def build_flow_parts(case: Case) -> FlowParts:
@@ -301,9 +317,10 @@ def build_flow_parts(case: Case) -> FlowParts:
                            limiter=p.limiter, scheme=p.scheme,
                            riemann=p.riemann, eddy_viscosity=p.eddy_viscosity,
                            water_density=p.water_density, dry_depth=p.dry_depth)
-    level, u, v = build_initial_state(case, grid, bed)
+    reports: list[dict] = []
+    level, u, v = build_initial_state(case, grid, bed, reports)
     return FlowParts(grid, bed, params, build_boundaries(case), build_structures(case),
-                     build_segments(case, grid), level, u, v)
+                     build_segments(case, grid), level, u, v, tuple(reports))
 
 
 def check_structures_cover(case: Case, labels: np.ndarray) -> None:
@@ -325,6 +342,8 @@ def build_flow_model(case: Case) -> ShallowWaterModel:
                               parts.structures, parts.segments)
     check_structures_cover(case, model.labels)
     model.set_state(parts.level, parts.u, parts.v)
+    if parts.hot_start:
+        model.hot_start = list(parts.hot_start)
     return model
 
 

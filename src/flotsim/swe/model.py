@@ -776,7 +776,7 @@ class ShallowWaterModel(Model):
     #: attributes rebuilt from the case file, not part of a checkpoint
     CHECKPOINT_STATIC = ("grid", "parameters", "boundaries", "structures", "_faces",
                          "_kernels", "segments", "_conditions", "_state", "_friction",
-                         "_numerics", "_work", "_maxima", "_undo", "_zeros")
+                         "_numerics", "_work", "_maxima", "_undo", "_zeros", "hot_start")
 
     def checkpoint_state(self) -> dict:
         """Every other attribute (padded state and sources with ghosts, clock, mass ledger,
