@@ -1,5 +1,5 @@
-"""The verbs of the ``flotsim`` command line: run, cases, validate, bench, plot, animate,
-ensemble."""
+"""The verbs of the ``flotsim`` command line: run, drift, cases, validate, bench, plot,
+animate, ensemble."""
 
 from __future__ import annotations
 
@@ -69,6 +69,39 @@ def cmd_run(args: argparse.Namespace) -> int:
             print(f"hot start from {hot['file']} at t = {hot['time']:g} s: water volume "
                   f"{hot['volume']:.6g} m^3 on the grid ({change})")
         print(f"outputs in {result.out}/")
+    return 0
+
+
+@registrar
+def _add_drift(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("drift", help="move a case's bodies through a stored flow (one-way)",
+                       description="Move the bodies of CASE through the flow of FLOW (a "
+                       "fields.nc, or a CF NetCDF of level or depth and u, v over time on "
+                       "the case's grid), one-way, with the case's force and contact models; "
+                       "writes a run's debris outputs into --out.")
+    p.add_argument("flow", type=Path, help="the stored flow (.nc)")
+    p.add_argument("case", help="path of a .toml case file or a built-in name")
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace the outputs of an earlier run in the output folder")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.set_defaults(func=cmd_drift)
+
+
+def cmd_drift(args: argparse.Namespace) -> int:
+    """``flotsim drift``."""
+    from flotsim.compiling import compile_notice
+    from flotsim.coupling.drift import run_drift
+
+    with compile_notice(enabled=not args.quiet):
+        s = run_drift(args.flow, args.case, args.out, overwrite=args.overwrite,
+                      progress=not args.quiet, plots=False if args.no_plots else None)
+    if not args.quiet:
+        print(f"{s['case']}: drift on {args.flow}: {s['steps']} steps to t = "
+              f"{s['simulated_time']:.4g} s in {s['wall_seconds']:.2f} s, "
+              f"{s['bodies_in_domain']} of {s['bodies']} bodies in the domain")
+        print(f"outputs in {args.out}/")
     return 0
 
 
