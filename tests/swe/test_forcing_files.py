@@ -206,3 +206,30 @@ def test_gauges_csv_without_positions_or_case_toml_names_the_file(tmp_path):
                  ).to_csv(tmp_path / "g.csv", index=False)
     with pytest.raises(CaseError, match=r"boundaries\.west\.file.*case\.toml"):
         _model(tmp_path, '{ type = "level", file = "g.csv", variable = "level" }')
+
+
+@pytest.mark.parametrize("bed", [250.0, -30.0])
+def test_discharge_varying_along_the_side_enters_exactly(tmp_path, bed):
+    """q from 0.1 to 0.3 m^2/s between stations at y = 5 and 45 m (the cell centres): the
+    inflow is the sum of the cells' q times their width, to round-off."""
+    from flotsim.validation.core import run_to
+
+    _stations(tmp_path / "q.nc", [0.0, 20.0], [5.0, 45.0], [[0.1, 0.3], [0.1, 0.3]])
+    flow = _model(tmp_path, '{ type = "discharge", file = "q.nc", variable = "eta" }', bed,
+                  bed + 1.0)
+    run_to(flow, 2.0, 0.5)
+    q = np.interp(flow.grid.y, [5.0, 45.0], [0.1, 0.3])
+    assert -flow.boundary_outflow == pytest.approx(q.sum() * flow.grid.dy * 2.0, rel=1e-12)
+
+
+def test_unit_discharges_hu_hv_prescribe_a_level_sides_velocity(tmp_path):
+    """hu, hv on a level side: the ghost cells carry exactly those discharges where the
+    file's level is wet."""
+    n = 2
+    _stations(tmp_path / "s.nc", [0.0, 20.0], [0.0, 50.0], np.full((2, n), 252.0),
+              hu=np.full((2, n), 0.4), hv=np.full((2, n), -0.1))
+    flow = _model(tmp_path, '{ type = "level", file = "s.nc", variable = "eta", hu = "hu", '
+                  'hv = "hv" }')
+    _ghost_levels(flow, 1.0)
+    assert np.allclose(flow._qx[1:-1, 0], 0.4, rtol=1e-14)
+    assert np.allclose(flow._qy[1:-1, 0], -0.1, rtol=1e-14)
