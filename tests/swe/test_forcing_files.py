@@ -233,3 +233,29 @@ def test_unit_discharges_hu_hv_prescribe_a_level_sides_velocity(tmp_path):
     _ghost_levels(flow, 1.0)
     assert np.allclose(flow._qx[1:-1, 0], 0.4, rtol=1e-14)
     assert np.allclose(flow._qy[1:-1, 0], -0.1, rtol=1e-14)
+
+
+def test_stations_pattern_selects_the_side_stations_of_a_gauges_csv(tmp_path):
+    """An outer run's gauges.csv holds a side's row and an interior gauge: ``stations``
+    keeps the row; the positions come from its case.toml (a gauge line)."""
+    (tmp_path / "outer").mkdir()
+    (tmp_path / "outer" / "case.toml").write_text("""
+[grid]
+x = [-20.0, 100.0]
+y = [0.0, 50.0]
+[[gauges]]
+name = "inside"
+x = 50.0
+y = 25.0
+[[gauge_lines]]
+name = "w"
+from = [-5.0, 5.0]
+to = [-5.0, 45.0]
+spacing = 40.0
+""")
+    rows = [{"time": t, "gauge": g, "depth": 1.0, "level": lv + t, "u": 0.0, "v": 0.0}
+            for t in (0.0, 20.0) for g, lv in (("w-1", 1.0), ("inside", 9.0), ("w-2", 3.0))]
+    pd.DataFrame(rows).to_csv(tmp_path / "outer" / "gauges.csv", index=False)
+    flow = _model(tmp_path, '{ type = "level", file = "outer/gauges.csv", variable = "level"'
+                  ', stations = "w-*" }', bed=0.0, still=1.0)
+    assert np.allclose(_ghost_levels(flow, 0.0), [1.0, 1.5, 2.0, 2.5, 3.0], atol=1e-12)

@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import math
 
-from flotsim.case.schema import CaseSchema, Gauge, GaugeLine
+from flotsim.case.schema import CaseSchema, Gauge
+from flotsim.case.schema_forcing import GaugeLine
 
 
 def line_points(line: GaugeLine) -> list[tuple[str, float, float]]:

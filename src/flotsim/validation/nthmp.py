@@ -139,10 +139,12 @@ class MonaiResult:
     cells: int
 
 
-def run_monai(folder: Path, coarsen: int = 1, cfl: float | None = None) -> MonaiResult:
+def run_monai(folder: Path, coarsen: int = 1, cfl: float | None = None,
+              model: ShallowWaterModel | None = None) -> MonaiResult:
     """Run the Monai set-up to 25 s, recording the gauges and the run-up (``cfl``: the
-    model's default Courant number when None)."""
-    model = monai_model(folder, coarsen)
+    model's default Courant number when None; ``model``: another model of it, e.g. the
+    inner run of :mod:`flotsim.validation.nested`, instead of :func:`monai_model`)."""
+    model = monai_model(folder, coarsen) if model is None else model
     cfl = model.default_cfl if cfl is None else cfl
     rec = PointSeries.at(model, np.array(list(MONAI_GAUGES.values())))
     xx, yy = model.grid.centres()

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from flotsim.errors import UserError
 from flotsim.io.outdir import prepare_output_dir
-from flotsim.validation import analytic, impacts, measured, nthmp  # noqa: F401  (register)
+from flotsim.validation import analytic, impacts, measured, nested, nthmp  # noqa: F401
 from flotsim.validation.core import CASES, Context, Metric, default_data_dir
 
 
