@@ -301,3 +301,45 @@ def test_checkpoint_with_debris_resumes_bitwise(tmp_path, ranks_after):
             nan = x[var].dtype.kind == "f"
             assert np.array_equal(x[var].values, y[var].values, equal_nan=nan), var
     assert filecmp.cmp(whole / "debris.csv", out / "debris.csv", shallow=False)
+
+
+def _forced_case(folder: Path, ranks: tuple[int, int] | None) -> Path:
+    """The dam break with its east side forced by two stations and a level segment on the
+    north side from a line file along x (issue 30): values that vary along the sides."""
+    import xarray as xr
+
+    t = np.linspace(0.0, 6.0, 13)
+    wave = 250.4 + 0.8 * np.sin(np.pi * t / 6.0)[:, None] * np.array([[1.0, 0.5]])
+    xr.Dataset({"eta": (("time", "station"), wave), "x": ("station", [121.0, 121.0]),
+                "y": ("station", [5.0, 45.0])},
+               coords={"time": ("time", t, {"units": "s"})}).to_netcdf(folder / "east.nc")
+    x = np.linspace(0.0, 120.0, 7)
+    level = 250.2 + 0.01 * x[None, :] + 0.1 * t[:, None]
+    xr.Dataset({"level": (("time", "x"), level)},
+               coords={"time": ("time", t, {"units": "s"}), "x": x}).to_netcdf(
+        folder / "north.nc")
+    text = CASE.read_text(encoding="utf-8").replace(
+        'east = { type = "wave", level = [[0.0, 250.4], [3.0, 251.2], [6.0, 250.4]] }',
+        'east = { type = "wave", file = "east.nc", variable = "eta", still_level = 250.4 }')
+    text += ('\n[[boundary_segments]]\nside = "north"\nfrom = 10.0\nto = 110.0\n'
+             'type = "level"\nfile = "north.nc"\nvariable = "level"\n')
+    if ranks is not None:
+        text += f"\n[parallel]\nranks = [{ranks[0]}, {ranks[1]}]\n"
+    path = folder / f"forced_{ranks}.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("ranks, grid", [(2, (1, 2)), (2, (2, 1))])
+def test_sides_forced_from_files_are_the_serial_runs(tmp_path, ranks, grid):
+    """Sides whose values vary along them, cut among the ranks (rows: the east side; columns:
+    the north segment): every output is the serial run's, bit for bit."""
+    serial = tmp_path / "serial"
+    res = _run(["run", str(_forced_case(tmp_path, None)), "--out", str(serial), "--no-plots",
+                "--quiet"], 1)
+    assert res.returncode == 0, res.stderr
+    out = tmp_path / "out"
+    res = _run(["run", str(_forced_case(tmp_path, grid)), "--out", str(out), "--no-plots",
+                "--quiet"], ranks)
+    assert res.returncode == 0, res.stderr
+    _same_outputs(serial, out)
