@@ -259,3 +259,58 @@ spacing = 40.0
     flow = _model(tmp_path, '{ type = "level", file = "outer/gauges.csv", variable = "level"'
                   ', stations = "w-*" }', bed=0.0, still=1.0)
     assert np.allclose(_ghost_levels(flow, 0.0), [1.0, 1.5, 2.0, 2.5, 3.0], atol=1e-12)
+
+
+def test_a_grid_file_in_longitude_latitude(tmp_path):
+    """A (time, lat, lon) grid whose level is linear in longitude and latitude, on a UTM
+    case: the west ghost cells get the level at their own centres (transformed into the
+    file's CRS), to the interpolation's round-off on a linear field."""
+    from pyproj import Transformer
+
+    x0, y0 = 500000.0, 4000000.0
+    to_geo = Transformer.from_crs("EPSG:32610", "EPSG:4326", always_xy=True)
+    lon0, lat0 = to_geo.transform(x0 - 50.0, y0 - 50.0)
+    lon = lon0 + np.linspace(0.0, 0.003, 7)
+    lat = lat0 + np.linspace(0.0, 0.002, 5)
+
+    def level(lo, la):
+        return 1.0 + 100.0 * (lo - lon0) + 300.0 * (la - lat0)
+
+    field = level(lon[None, :], lat[:, None])
+    xr.Dataset({"eta": (("time", "lat", "lon"), np.stack([field, field]))},
+               coords={"time": ("time", [0.0, 20.0], {"units": "s"}), "lat": lat,
+                       "lon": lon}).to_netcdf(tmp_path / "geo.nc")
+    text = CASE.format(west='{ type = "level", file = "geo.nc", variable = "eta", '
+                       'crs = "EPSG:4326" }', bed=0.0, still=1.0, crs='crs = "EPSG:32610"')
+    text = text.replace("x = [0.0, 100.0]", f"x = [{x0}, {x0 + 100.0}]").replace(
+        "y = [0.0, 50.0]", f"y = [{y0}, {y0 + 50.0}]")
+    flow = build_model(loads(text, base_dir=tmp_path))
+    lo, la = to_geo.transform(np.full(5, x0 - 5.0), y0 + flow.grid.y - y0)
+    assert np.allclose(_ghost_levels(flow, 0.0), level(np.asarray(lo), np.asarray(la)),
+                       rtol=0, atol=1e-9)
+
+
+def test_a_checkpoint_of_a_forced_run_resumes_bitwise(tmp_path):
+    """A run with a side forced from stations, checkpointed at 4 s (encoded as a checkpoint
+    file is), restored into a model built afresh from the case and continued to 10 s, is
+    the uninterrupted run bit for bit."""
+    from flotsim.io.checkpoint import decode_tree, encode_tree
+    from flotsim.validation.core import run_to
+
+    t = [0.0, 5.0, 20.0]
+    _stations(tmp_path / "s.nc", t, [0.0, 50.0],
+              [[251.0, 251.0], [251.4, 251.1], [251.0, 251.0]], u=np.zeros((3, 2)),
+              v=np.full((3, 2), 0.05))
+    west = '{ type = "wave", file = "s.nc", variable = "eta", u = "u", v = "v" }'
+    ref = _model(tmp_path, west)
+    run_to(ref, 4.0, 0.8)  # its steps land on 4 s too
+    run_to(ref, 10.0, 0.8)
+    first = _model(tmp_path, west)
+    run_to(first, 4.0, 0.8)
+    meta, arrays = encode_tree(first.checkpoint_state())
+    again = _model(tmp_path, west)
+    again.restore_state(decode_tree(meta, arrays))
+    run_to(again, 10.0, 0.8)
+    assert np.array_equal(again.level, ref.level) and again.time == ref.time
+    assert np.array_equal(again.discharge[0], ref.discharge[0])
+    assert np.max(np.abs(ref.level - 251.0)) > 0.05  # the wave came in
