@@ -235,6 +235,7 @@ def _condition(case: Case, spec, key: str, side: str | None = None,
         from flotsim.case.forcing import side_profile
 
         profile = side_profile(case, spec, key, side or spec.side, build_grid(case), span)
+        # times, values: the highest value along the side (what the MPI work weights read)
         return Boundary(spec.type, profile.times, profile.value.max(axis=1),
                         getattr(spec, "still_level", None), profile)
     t, val = _series(case, spec, key)

@@ -4,7 +4,9 @@
 level, velocity extrapolated), ``discharge`` (prescribed unit discharge into the domain,
 depth from the outgoing Riemann invariant) and ``wave`` (an incoming long wave of prescribed
 level; outgoing waves leave: a characteristic, Flather-type condition).  Values may be
-constant or hydrographs ``[[t, value], ...]`` interpolated linearly in time.
+constant or hydrographs ``[[t, value], ...]`` interpolated linearly in time, or vary along
+the side too (a :class:`~flotsim.swe.forcing_files.SideProfile`, from a file: issue 30),
+optionally with the velocity that enters.
 
 Prescribed levels are **absolute** (the elevation datum of the bed and of the case file).
 The model stores levels and beds relative to an internal datum (its lowest bed); the ghost
