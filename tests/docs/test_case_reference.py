@@ -65,6 +65,18 @@ def _python_texts(path: Path):
             yield text
 
 
+def _inline_conditions(path: Path):
+    """One-line side conditions of a Python file (``'{ type = "level", ... }'`` strings)."""
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Constant) and isinstance(node.value, str):
+            text = node.value.strip()
+            if text.startswith("{") and "type =" in text:
+                try:
+                    yield tomllib.loads(f"side = {text}")["side"]
+                except tomllib.TOMLDecodeError:
+                    pass
+
+
 def keys_in_use() -> set:
     """(schema model, key) of every key given anywhere the project runs or tests cases."""
     used: set = set()
@@ -80,6 +92,8 @@ def keys_in_use() -> set:
                     _add(used, tomllib.loads(text))
                 except tomllib.TOMLDecodeError:
                     pass
+            for condition in _inline_conditions(path):
+                _add(used, {"boundaries": {"west": condition}})
     from tests.docs.test_docs_code import blocks, pages
 
     for page in pages():
@@ -91,7 +105,8 @@ def keys_in_use() -> set:
 def test_every_key_of_the_reference_is_used_somewhere():
     tables = case_tables(extra=[("[ensemble]", EnsembleSection)])
     used = keys_in_use()
-    unused = [f"{t.title}: {r.key}" for t in tables for r in t.rows if (t.model, r.key) not in used]
+    unused = sorted({f"{r.owner.__name__}.{r.key}" for t in tables for r in t.rows
+                     if (r.owner, r.key) not in used})
     assert not unused, "keys no case, test or example uses: " + "; ".join(unused)
 
 

@@ -132,14 +132,28 @@ def _region_mask(region, grid: Grid) -> np.ndarray:
     return mask
 
 
-def build_initial_state(case: Case, grid: Grid, bed: np.ndarray
+def build_initial_state(case: Case, grid: Grid, bed: np.ndarray,
+                        reports: list[dict] | None = None
                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Initial level (m) and velocities (m/s), each (ny, nx); dry where no region applies."""
+    """Initial level (m) and velocities (m/s), each (ny, nx); dry where no region applies.
+    The report of each hot start (``from``, :mod:`flotsim.case.hotstart`) is appended to
+    ``reports``."""
     level = bed.copy()
     u = np.zeros_like(bed)
     v = np.zeros_like(bed)
     for k, region in enumerate(case.spec.initial):
         mask = _region_mask(region, grid)
+        if region.from_ is not None:
+            from flotsim.case.hotstart import hot_start_state
+
+            value, fu, fv, covered, report = hot_start_state(case, k, region, grid, bed)
+            mask &= covered
+            if reports is not None:
+                reports.append(report)
+            level = np.where(mask, value, level)
+            u = np.where(mask, fu, u)
+            v = np.where(mask, fv, v)
+            continue
         if region.level is not None:
             value = np.full_like(bed, region.level)
         elif region.depth is not None:
@@ -209,12 +223,21 @@ def _series(case: Case, spec, key: str) -> tuple[np.ndarray, np.ndarray]:
     return t, val + spec.offset
 
 
-def _condition(case: Case, spec, key: str) -> Boundary:
-    """The :class:`Boundary` of one side or segment specification."""
+def _condition(case: Case, spec, key: str, side: str | None = None,
+               span: tuple[float, float] | None = None) -> Boundary:
+    """The :class:`Boundary` of one side or segment specification (``side`` and, for a
+    segment, ``span``: where it lies, for a file varying along the side)."""
     if isinstance(spec, str):
         return Boundary(spec)
     if spec.type in ("wall", "open"):
         return Boundary(spec.type)
+    if getattr(spec, "variable", None) is not None:
+        from flotsim.case.forcing import side_profile
+
+        profile = side_profile(case, spec, key, side or spec.side, build_grid(case), span)
+        # times, values: the highest value along the side (what the MPI work weights read)
+        return Boundary(spec.type, profile.times, profile.value.max(axis=1),
+                        getattr(spec, "still_level", None), profile)
     t, val = _series(case, spec, key)
     if spec.type == "discharge" and np.any(val < 0.0):
         raise CaseError(f"{case.source}: {key}.file: q must be >= 0 (discharge into the "
@@ -224,7 +247,8 @@ def _condition(case: Case, spec, key: str) -> Boundary:
 
 def build_boundaries(case: Case) -> dict[str, Boundary]:
     """Boundary objects for the four sides."""
-    return {side: _condition(case, getattr(case.spec.boundaries, side), f"boundaries.{side}")
+    return {side: _condition(case, getattr(case.spec.boundaries, side), f"boundaries.{side}",
+                             side)
             for side in SIDES}
 
 
@@ -241,7 +265,8 @@ def build_segments(case: Case, grid: Grid) -> list[BoundarySegment]:
             raise CaseError(f"{case.source}: {key}: from {spec.from_} to {spec.to} m along the "
                             f"{spec.side} side covers no cell centre", key=f"{key}.from")
         out.append(BoundarySegment(spec.side, spec.from_, spec.to,
-                                   _condition(case, spec, key)))
+                                   _condition(case, spec, key, spec.side,
+                                              (spec.from_, spec.to))))
     return out
 
 
@@ -280,6 +305,8 @@ class FlowParts:
     level: np.ndarray
     u: np.ndarray
     v: np.ndarray
+    #: the reports of the hot starts (``[[initial]] from``), see :mod:`flotsim.case.hotstart`
+    hot_start: tuple[dict, ...] = ()
 
 
 def build_flow_parts(case: Case) -> FlowParts:
@@ -291,9 +318,10 @@ def build_flow_parts(case: Case) -> FlowParts:
                            limiter=p.limiter, scheme=p.scheme,
                            riemann=p.riemann, eddy_viscosity=p.eddy_viscosity,
                            water_density=p.water_density, dry_depth=p.dry_depth)
-    level, u, v = build_initial_state(case, grid, bed)
+    reports: list[dict] = []
+    level, u, v = build_initial_state(case, grid, bed, reports)
     return FlowParts(grid, bed, params, build_boundaries(case), build_structures(case),
-                     build_segments(case, grid), level, u, v)
+                     build_segments(case, grid), level, u, v, tuple(reports))
 
 
 def check_structures_cover(case: Case, labels: np.ndarray) -> None:
@@ -315,6 +343,8 @@ def build_flow_model(case: Case) -> ShallowWaterModel:
                               parts.structures, parts.segments)
     check_structures_cover(case, model.labels)
     model.set_state(parts.level, parts.u, parts.v)
+    if parts.hot_start:
+        model.hot_start = list(parts.hot_start)
     return model
 
 

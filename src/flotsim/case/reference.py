@@ -26,7 +26,9 @@ __all__ = ["KeyRow", "Table", "case_tables", "keys_used", "reference_markdown"]
 
 @dataclass(frozen=True)
 class KeyRow:
-    """One key of a table: what the reference prints about it."""
+    """One key of a table: what the reference prints about it, and ``owner``, the schema
+    class that declares it (a key shared by several tables through a base class, such as a
+    side's ``file``, is one key, tested once)."""
 
     key: str
     type: str
@@ -34,6 +36,15 @@ class KeyRow:
     unit: str
     allowed: str
     doc: str
+    owner: type | None = None
+
+
+def declared_by(model: type[BaseModel], name: str) -> type:
+    """The class of ``model``'s bases that declares field ``name`` itself."""
+    for cls in model.__mro__:
+        if name in getattr(cls, "__annotations__", {}) and cls is not BaseModel:
+            owner = cls
+    return owner
 
 
 @dataclass
@@ -179,7 +190,8 @@ def _row(model: type[BaseModel], name: str, f: FieldInfo) -> KeyRow:
     extra = f.json_schema_extra if isinstance(f.json_schema_extra, dict) else {}
     return KeyRow(key=f.alias or name, type=_type_name(f.annotation),
                   default=_default(f), unit=str(extra.get("unit", "")),
-                  allowed=_allowed(f), doc=f.description or "")
+                  allowed=_allowed(f), doc=f.description or "",
+                  owner=declared_by(model, name))
 
 
 def _default(f: FieldInfo) -> str:
@@ -320,7 +332,8 @@ def _rst_to_md(text: str) -> str:
 # ---------------------------------------------------------------------------- usage
 
 def keys_used(data: dict, model: type[BaseModel] = CaseSchema) -> Iterator[tuple[type, str]]:
-    """(schema model, key) for every key given in a parsed case, walked with the schema.
+    """(declaring schema class, key) for every key given in a parsed case, walked with the
+    schema (the class is :attr:`KeyRow.owner`).
 
     Parameters
     ----------
@@ -329,12 +342,12 @@ def keys_used(data: dict, model: type[BaseModel] = CaseSchema) -> Iterator[tuple
     model : type[pydantic.BaseModel]
         The schema table ``data`` belongs to.
     """
-    by_key = {(f.alias or n): f for n, f in model.model_fields.items()}
+    by_key = {(f.alias or n): (n, f) for n, f in model.model_fields.items()}
     for k, value in data.items():
-        f = by_key.get(k)
-        if f is None:
+        if k not in by_key:
             continue
-        yield model, k
+        name, f = by_key[k]
+        yield declared_by(model, name), k
         models, _ = _models_in(f.annotation)
         if not models:
             continue

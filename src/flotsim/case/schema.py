@@ -11,6 +11,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from flotsim.case.keys import key
+from flotsim.case.schema_forcing import FileForcingKeys, GaugeLine
 from flotsim.case.schema_gis import DebrisSourceSpec, Resampling, RoughnessSpec
 
 PositiveFloat = Annotated[float, Field(gt=0.0)]
@@ -170,6 +171,9 @@ class Solitary(_Strict):
 class InitialRegion(_Strict):
     """``[[initial]]``: water in a region (whole domain where no region key is given)."""
 
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False,
+                              populate_by_name=True)
+
     x: Pair | None = key(None, unit="m", doc=(
         "The region's x range `[start, end]`; omitted: the whole extent."))
     y: Pair | None = key(None, unit="m", doc=(
@@ -188,6 +192,13 @@ class InitialRegion(_Strict):
     v: float = key(0.0, unit="m s-1", doc="Initial velocity, y component, where the region is wet.")
     solitary: Solitary | None = key(None, doc=(
         "A shallow-water solitary wave added on top of the region's still level."))
+    from_: str | None = key(None, alias="from", doc=(
+        "Hot start: a NetCDF file (a flotsim `fields.nc`, or any CF file of level or depth "
+        "(m) and velocity u, v (m/s) on a grid in the case's coordinates) whose state at "
+        "`time` is interpolated onto the grid."))
+    time: float | None = key(None, unit="s", doc=(
+        "Hot start: the time (the file's clock) of the state taken from `from`; omitted: the "
+        "file's last."))
 
     @field_validator("x")
     @classmethod
@@ -213,28 +224,43 @@ class InitialRegion(_Strict):
 
     @model_validator(mode="after")
     def _one(self):
-        keys = ("level", "depth", "level_profile", "level_file")
-        given = [k for k in keys if getattr(self, k) is not None]
+        keys = ("level", "depth", "level_profile", "level_file", "from_")
+        given = [k.rstrip("_") for k in keys if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError(
-                "give exactly one of level, depth, level_profile, level_file"
+                "give exactly one of level, depth, level_profile, level_file, from"
                 + (f" (got {', '.join(given)})" if given else ""))
+        if self.from_ is not None:
+            other = [k for k in ("solitary",) if getattr(self, k) is not None]
+            other += [k for k in ("u", "v") if getattr(self, k) != 0.0]
+            if other:
+                raise ValueError(f"{other[0]} does not go with from (the file gives the "
+                                 "velocity)")
+        elif self.time is not None:
+            raise ValueError("time needs from")
         return self
 
 
-class _SeriesKeys(_Strict):
+class _SeriesKeys(FileForcingKeys, _Strict):
     """A time series from a CSV file instead of inline values: ``file`` (relative to the case
     file; first column time in s), ``column`` (default: the second) and ``offset`` (added to
-    the values, default 0)."""
+    the values, default 0).
+
+    With ``variable``, ``file`` instead holds values that vary along the side
+    (:class:`~flotsim.case.schema_forcing.FileForcingKeys`)."""
 
     file: str | None = key(None, doc=(
         "CSV file of the series (header row; first column time in s, strictly increasing), "
         "relative to the case file; instead of inline values."))
     column: str | None = key(None, doc="The value column of `file`. Omitted: the second column.")
-    offset: float = key(0.0, doc="Added to the values of the series (in their unit).")
+    offset: float = key(0.0, doc=(
+        "Added to the values of the series (in their unit: m for levels, m2 s-1 for a "
+        "discharge)."))
 
     def _one_source(self, key: str):
         given = getattr(self, key) is not None
+        if self._forced_along_side(key, given):
+            return self
         if given == (self.file is not None):
             raise ValueError(f"give exactly one of {key}, file")
         if self.column is not None and self.file is None:
@@ -262,6 +288,10 @@ class DischargeBoundary(_SeriesKeys):
 
     @model_validator(mode="after")
     def _source(self):
+        velocity = [k for k in ("u", "v", "hu", "hv") if getattr(self, k) is not None]
+        if velocity:
+            raise ValueError(f"{velocity[0]}: a discharge side takes no velocity (u, v, hu, "
+                             "hv go with level and wave sides)")
         return self._one_source("q")
 
 
@@ -519,6 +549,9 @@ class CaseSchema(_Strict):
         "ones)."))
     gauges: list[Gauge] = key(default_factory=list, doc=(
         "`[[gauges]]`: points where depth, level and velocity are recorded (`gauges.csv`)."))
+    gauge_lines: list[GaugeLine] = key(default_factory=list, doc=(
+        "`[[gauge_lines]]`: rows of gauges, one entry each (e.g. along the side of an inner "
+        "run that this run feeds)."))
     structures: list[StructureSpec] = key(default_factory=list, doc=(
         "`[[structures]]`: solid obstacles, walls for the flow and the bodies."))
     output: OutputSection = key(OutputSection(), doc="`[output]`: which outputs to write.")

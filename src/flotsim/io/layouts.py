@@ -113,6 +113,8 @@ SUMMARY_KEYS = (
     Column("boundary_outflow_volume", "m3", "net volume that left through the sides"),
     Column("clipped_volume", "m3", "volume added by clipping negative depths (round-off)"),
     Column("relative_mass_error", "", "(final − initial + outflow) / initial volume"),
+    Column("hot_start", "", "a hot start's file, time and the volume (m3) the interpolation "
+                            "changed"),
     Column("numba_threads", "", "`adaptive`, `max_threads`, `changes` and "
                                 "`wall_seconds_by_threads`: the threads the run held"),
     Column("parallel", "", "under MPI: process grid, load balance, halo, processes, threads"),

@@ -1,0 +1,27 @@
+"""The committed validation report the docs' validation page is generated from covers every
+registered validation case, so a case added to the suite cannot be missing from the page."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+
+from flotsim.validation.core import CASES
+from flotsim.validation.suite import select_cases
+
+REPORT = Path(__file__).resolve().parents[2] / "docs" / "validation" / "report"
+
+
+def test_the_committed_report_covers_every_validation_case_and_passed():
+    about = json.loads((REPORT / "about.json").read_text(encoding="utf-8"))
+    assert [c["name"] for c in about["cases"]] == select_cases(None)
+    assert set(select_cases(None)) == set(CASES)
+    assert about["data"], "the report was made without the measured data sets"
+    assert not [c["name"] for c in about["cases"] if c["skipped"]]
+    table = pd.read_csv(REPORT / "validation.csv")
+    assert set(table["case"]) <= set(CASES) and bool(table["pass"].all())
+    for case in about["cases"]:
+        for plot in case["plots"]:
+            assert (REPORT / plot).is_file(), plot
