@@ -21,7 +21,9 @@ def test_the_committed_report_covers_every_validation_case_and_passed():
     assert about["data"], "the report was made without the measured data sets"
     assert not [c["name"] for c in about["cases"] if c["skipped"]]
     table = pd.read_csv(REPORT / "validation.csv")
-    assert set(table["case"]) <= set(CASES) and bool(table["pass"].all())
+    assert len(table) > 0 and bool(table["pass"].all())
+    # a case may name its metrics by variant (radial_wet, radial_dry)
+    assert all(any(str(c).startswith(name) for name in CASES) for c in table["case"])
     for case in about["cases"]:
         for plot in case["plots"]:
             assert (REPORT / plot).is_file(), plot

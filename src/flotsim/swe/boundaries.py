@@ -171,6 +171,21 @@ def side_cells(side: str, cells: slice = slice(None)) -> tuple[tuple, tuple, int
     return (ghost[0], along), (inside[0], along), axis, direction
 
 
+def _interior_state(ghost: tuple, inside: tuple, axis: int, eta: np.ndarray, qx: np.ndarray,
+                    qy: np.ndarray, z: np.ndarray, h_dry: float
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The first interior cells of a side: bed (m, also copied into the ghosts), depth (m)
+    and the velocity normal and tangential to the side (m/s, 0 where dry), each (n,)."""
+    z_in = z[inside]
+    z[ghost] = z_in
+    h_in = np.maximum(eta[inside] - z_in, 0.0)
+    wet = h_in > h_dry
+    u_in = np.where(wet, qx[inside] / np.where(wet, h_in, 1.0), 0.0)
+    v_in = np.where(wet, qy[inside] / np.where(wet, h_in, 1.0), 0.0)
+    normal_in, tangent_in = (u_in, v_in) if axis == 1 else (v_in, u_in)
+    return z_in, h_in, normal_in, tangent_in
+
+
 def fill_prescribed_ghosts(side: str, bc: Boundary, t: float, eta: np.ndarray,
                            qx: np.ndarray, qy: np.ndarray, z: np.ndarray, g: float,
                            h_dry: float, datum: float, cells: slice = slice(None),
@@ -201,13 +216,8 @@ def fill_prescribed_ghosts(side: str, bc: Boundary, t: float, eta: np.ndarray,
         _fill_from_profile(side, bc, t, eta, qx, qy, z, g, h_dry, datum, cells, along)
         return
     ghost, inside, axis, direction = side_cells(side, cells)
-    z_in = z[inside]
-    z[ghost] = z_in
-    h_in = np.maximum(eta[inside] - z_in, 0.0)
-    wet = h_in > h_dry
-    u_in = np.where(wet, qx[inside] / np.where(wet, h_in, 1.0), 0.0)
-    v_in = np.where(wet, qy[inside] / np.where(wet, h_in, 1.0), 0.0)
-    normal_in, tangent_in = (u_in, v_in) if axis == 1 else (v_in, u_in)
+    z_in, h_in, normal_in, tangent_in = _interior_state(ghost, inside, axis, eta, qx, qy, z,
+                                                        h_dry)
     value = bc.value_at(t)
     if bc.type == "level":
         h_g = np.maximum((value - datum) - z_in, 0.0)
@@ -244,13 +254,8 @@ def _fill_from_profile(side: str, bc: Boundary, t: float, eta: np.ndarray, qx: n
         raise ValueError("a side forced from a profile needs the cells' coordinates (along)")
     profile = bc.profile
     ghost, inside, axis, direction = side_cells(side, cells)
-    z_in = z[inside]
-    z[ghost] = z_in
-    h_in = np.maximum(eta[inside] - z_in, 0.0)
-    wet = h_in > h_dry
-    u_in = np.where(wet, qx[inside] / np.where(wet, h_in, 1.0), 0.0)
-    v_in = np.where(wet, qy[inside] / np.where(wet, h_in, 1.0), 0.0)
-    normal_in, tangent_in = (u_in, v_in) if axis == 1 else (v_in, u_in)
+    z_in, h_in, normal_in, tangent_in = _interior_state(ghost, inside, axis, eta, qx, qy, z,
+                                                        h_dry)
     value, u_f, v_f = profile.at(t, along)
     normal_f, tangent_f = (u_f, v_f) if axis == 1 else (v_f, u_f)
     if bc.type == "discharge":

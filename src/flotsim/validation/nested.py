@@ -29,7 +29,6 @@ from flotsim.validation.core import Context, Metric, validation_case
 from flotsim.validation.nthmp import (
     MONAI,
     MONAI_END,
-    MONAI_GAUGES,
     monai_metrics,
     monai_model,
     run_monai,
@@ -155,20 +154,10 @@ def monai_nested_case(ctx: Context) -> list[Metric]:
 def _plot(ctx: Context, folder: Path, nested, single) -> None:
     if not ctx.plotting:
         return
-    import matplotlib.pyplot as plt
+    from flotsim.validation.nthmp import monai_gauge_figure
 
-    from flotsim.validation.nthmp import monai_measurements
-
-    t_d, lv_d = monai_measurements(folder)
-    fig, axes = plt.subplots(3, 1, figsize=(8, 6.5), sharex=True)
-    for k, (ax, gauge) in enumerate(zip(axes, MONAI_GAUGES, strict=True)):
-        ax.plot(t_d, 100 * lv_d[:, k], "k.", ms=2, label="measured")
-        ax.plot(single.t, 100 * single.level[:, k], "C0-", lw=1.0, label="single 1.4 cm")
-        ax.plot(nested.t, 100 * nested.level[:, k], "C3--", lw=1.0, label="nested")
-        ax.set_ylabel("level (cm)")
-        ax.set_title(gauge, fontsize=9)
-    axes[0].legend(fontsize=8)
-    axes[-1].set_xlabel("time (s)")
+    fig = monai_gauge_figure(folder, [("single 1.4 cm", single, "C0-"),
+                                      ("nested", nested, "C3--")])
     fig.suptitle(f"Monai valley nested: run-up {100 * nested.runup:.2f} cm (single grid "
                  f"{100 * single.runup:.2f} cm)")
     fig.tight_layout()

@@ -239,21 +239,29 @@ def monai_metrics(res: MonaiResult, folder: Path) -> list[Metric]:
     return out
 
 
-def monai_plot(ctx: Context, res: MonaiResult, folder: Path) -> None:
-    """Model against measurement at gauges 5, 7, 9."""
-    if not ctx.plotting:
-        return
+def monai_gauge_figure(folder: Path, runs: list[tuple[str, MonaiResult, str]]):
+    """The measured levels at gauges 5, 7, 9 (cm) with each run's: ``(label, result,
+    matplotlib style)``; returns the figure, one axis a gauge, the legend drawn."""
     import matplotlib.pyplot as plt
 
     t_d, lv_d = monai_measurements(folder)
     fig, axes = plt.subplots(3, 1, figsize=(8, 6.5), sharex=True)
     for k, (ax, gauge) in enumerate(zip(axes, MONAI_GAUGES, strict=True)):
         ax.plot(t_d, 100 * lv_d[:, k], "k.", ms=2, label="measured")
-        ax.plot(res.t, 100 * res.level[:, k], "C0-", lw=1.2, label="flotsim")
+        for label, res, style in runs:
+            ax.plot(res.t, 100 * res.level[:, k], style, lw=1.1, label=label)
         ax.set_ylabel("level (cm)")
         ax.set_title(gauge, fontsize=9)
     axes[0].legend(fontsize=8)
     axes[-1].set_xlabel("time (s)")
+    return fig
+
+
+def monai_plot(ctx: Context, res: MonaiResult, folder: Path) -> None:
+    """Model against measurement at gauges 5, 7, 9."""
+    if not ctx.plotting:
+        return
+    fig = monai_gauge_figure(folder, [("flotsim", res, "C0-")])
     fig.suptitle(f"Monai valley (NTHMP BP7), {res.cells} cells; run-up {100 * res.runup:.2f} "
                  "cm (measured 8-10 cm)")
     fig.tight_layout()
