@@ -119,7 +119,7 @@ def test_compare_missing_and_malformed_files(fabricated, run_cli, tmp_path):
     (wrong_columns / "debris.csv").write_text("time,name,x\n0,a,1\n")
     cases = [
         ((tmp_path / "none.csv", run), "trajectory file not found"),
-        ((bad_header, run), "header must be time,x,y,pixel_u,pixel_v,detected"),
+        ((bad_header, run), "header must be time,body,x,y,yaw,detected,camera"),
         ((traj, tmp_path / "no_run"), "run directory not found"),
         ((traj, no_debris), "no debris.csv"),
         ((traj, wrong_columns), "lacks the column(s) body, y"),

@@ -9,11 +9,11 @@ import pandas as pd
 import pytest
 
 from flotsim.video import load_calibration, preset_target, read_trajectory, track_video
-from flotsim.video.synthetic import FPS, HEIGHT, LONG_GAP, N_FRAMES, SHORT_GAP, WIDTH
+from flotsim.video.synthetic import FPS, HEIGHT, LONG_GAP, N_FRAMES, SHORT_GAP, WIDTH, path
 
 cv2 = pytest.importorskip("cv2")
 
-HEADER = "time,x,y,pixel_u,pixel_v,detected"
+HEADER = "time,body,x,y,yaw,detected,camera"
 
 
 def _errors(flume, name: str, df: pd.DataFrame, rows) -> np.ndarray:
@@ -39,10 +39,13 @@ def test_track_red_log_within_1cm(flume, run_cli, tmp_path):
     rms = _rms(_errors(flume, "red", df, detected))
     print(f"red log: RMS error {1000 * rms:.2f} mm over {detected.sum()} frames")
     assert rms < 0.01
-    # pixel columns are the image of the tracked floor position
-    cal = load_calibration(flume.calibration)
-    uv = cal.world_to_pixel(df.loc[detected, ["x", "y"]].to_numpy())
-    np.testing.assert_allclose(df.loc[detected, ["pixel_u", "pixel_v"]], uv, atol=1e-3)
+    # one body named after its colour, seen by the default camera, its yaw the log's heading
+    assert set(df["body"]) == {"red"} and set(df.loc[detected, "camera"]) == {"cam1"}
+    _, _, heading = path("red", df.loc[detected, "time"])
+    yaw_error = np.abs(df.loc[detected, "yaw"] - np.degrees(heading))
+    print(f"red log: yaw error RMS {_rms(yaw_error):.2f}, max {yaw_error.max():.2f} degrees")
+    # the log is 12-30 px long in this small video: a few degrees of pixel quantisation
+    assert _rms(yaw_error) < 3.0 and yaw_error.max() < 8.0
     assert "red: 69 frames detected, 3 interpolated, 8 missing" in stdout
     # the calibration's reprojection error is reported in pixels and on the floor
     assert re.search(r"calibration: 16 points, reprojection error RMS 0\.\d\d px .* mm RMS",
@@ -62,7 +65,7 @@ def test_gaps_are_flagged_and_short_ones_interpolated(flume, tmp_path):
     assert _errors(flume, "red", df, short).max() < 0.02
     # the 8-frame gap is longer than --max-gap: kept, flagged, empty
     long = df.iloc[list(LONG_GAP)]
-    assert long[["x", "y", "pixel_u", "pixel_v"]].isna().all().all()
+    assert long[["x", "y", "yaw"]].isna().all().all()
     # with a larger --max-gap it is filled too
     wide = track_video(flume.video, flume.calibration, [preset_target("red")], max_gap=8)
     assert wide.trajectories["red"]["interpolated"].sum() == len(SHORT_GAP) + len(LONG_GAP)
@@ -72,7 +75,7 @@ def test_gaps_are_flagged_and_short_ones_interpolated(flume, tmp_path):
 
     write_trajectory(df, path)
     line = path.read_text().splitlines()[1 + LONG_GAP[0]]
-    assert line == f"{LONG_GAP[0] / FPS:.6f},,,,,0"
+    assert line == f"{LONG_GAP[0] / FPS:.6f},red,,,,0,"
 
 
 def test_several_targets_and_overlay(flume, run_cli, tmp_path):
@@ -81,8 +84,11 @@ def test_several_targets_and_overlay(flume, run_cli, tmp_path):
                                 "--out", out, "--colour", "red", "--colour", "green",
                                 "--colour", "nude")
     assert code == 0, err
+    table = read_trajectory(out)
+    assert list(dict.fromkeys(table["body"])) == ["red", "green", "wood"]
+    assert len(table) == 3 * N_FRAMES
     for name in ("red", "green", "wood"):
-        df = read_trajectory(tmp_path / "run" / f"traj_{name}.csv")
+        df = table[table["body"] == name]
         rms = _rms(_errors(flume, name, df, df["detected"] == 1))
         print(f"{name} log: RMS error {1000 * rms:.2f} mm")
         assert rms < 0.01
@@ -111,7 +117,11 @@ def test_foreground_only_needs_background(flume):
     result = track_video(flume.video, flume.calibration, None, background="median",
                          min_area=40)
     df = result.trajectories["foreground"]
-    assert df["detected"].mean() > 0.9
+    # the largest moving blob of the first frame (the red log) is followed, not swapped for
+    # another log while it is hidden
+    detected = df["detected"] == 1
+    assert detected.sum() == N_FRAMES - len(SHORT_GAP) - len(LONG_GAP)
+    assert _rms(_errors(flume, "red", df, detected)) < 0.01
 
 
 def test_start_end_and_fps(flume, run_cli, tmp_path):

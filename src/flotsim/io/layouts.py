@@ -79,14 +79,17 @@ IMPACT_COLUMNS = (
 #: ``flotsim track``'s trajectory file
 TRACK_COLUMNS = (
     Column("time", "s", "frame index / fps, counted from the first frame of the video"),
+    Column("body", "", "body name: its colour (`red`), or `red-1`, `red-2`, ... for several "
+                       "bodies of one colour, numbered by initial x along the flume"),
     Column("x", "m", "floor position of the body, x (the calibration's flume coordinates; "
                      "empty in a long gap)"),
     Column("y", "m", "floor position of the body, y"),
-    Column("pixel_u", "px", "image position (column): the projection of x, y through the "
-                            "calibration"),
-    Column("pixel_v", "px", "image position (row)"),
+    Column("yaw", "degree", "direction of the body's long axis, counter-clockwise from +x, "
+                            "unwrapped over time (empty for a blob that is not elongated)"),
     Column("detected", "", "1 when the body was found in the frame; 0 when not (a short gap "
                            "is filled by linear interpolation)"),
+    Column("camera", "", "the camera that saw the body (the calibration's `camera`); empty "
+                         "without a position"),
 )
 
 #: the top-level keys of ``summary.json`` (nested tables are described in their meaning)
@@ -148,7 +151,7 @@ CSV_OUTPUTS: tuple[tuple[str, str, Sequence[Column]], ...] = (
      DEBRIS_COLUMNS),
     ("impacts.csv", "cases with debris; one row per contact event of a body with a wall "
      "or a structure", IMPACT_COLUMNS),
-    ("TRAJ.csv", "written by `flotsim track`; one row per video frame", TRACK_COLUMNS),
+    ("TRAJ.csv", "written by `flotsim track`; one row per body and video frame", TRACK_COLUMNS),
 )
 
 

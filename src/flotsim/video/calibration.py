@@ -4,7 +4,15 @@ The paper's one-point-perspective construction (the floor edges converge at a va
 point, tape marks every 0.5 m on the side walls) is a special case of a plane-to-plane
 homography.  Here the homography is fitted to any four or more pixel ↔ flume point pairs by
 the normalised direct linear transform (DLT), optionally refined by minimising the
-reprojection error in pixels.
+reprojection error in pixels.  A camera with a distorting lens names its lens file
+(:mod:`flotsim.video.lens`); its pixels are undistorted before the homography.
+
+This fit is flotsim's own rather than :func:`cv2.findHomography` (which solves the same
+normalised DLT followed by a Levenberg-Marquardt refinement, and agrees with it to round-off:
+``tests/video/test_video_lens.py``) for two reasons: calibration files are read, checked and
+used by ``flotsim compare`` and the tests without the optional OpenCV, and the singular
+values of the DLT system say *why* a set of points cannot fix a homography (collinear,
+three of four on a line), which ``cv2.findHomography`` reports only as an empty result.
 
 Coordinates
 -----------
@@ -25,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from flotsim.errors import UserError
+from flotsim.video.lens import Lens, load_lens
 
 #: default largest accepted reprojection error of a calibration point (pixels).
 DEFAULT_MAX_REPROJECTION_ERROR = 5.0
@@ -44,7 +53,11 @@ _TOP_KEYS = (
     "grid_spacing",
     "max_reprojection_error",
     "refine",
+    "lens",
+    "camera",
 )
+#: camera name written in a trajectory's ``camera`` column when the file gives none.
+DEFAULT_CAMERA = "cam1"
 _POINT_KEYS = ("pixel", "world")
 _TAPE_KEYS = ("x", "left", "right", "width")
 
@@ -246,6 +259,12 @@ class Calibration:
         Spacing (m) of the grid lines drawn on overlays.
     labels : tuple of str
         Where each point came from, used in error messages.
+    lens : Lens or None
+        The camera's lens distortion (:mod:`flotsim.video.lens`); None: a pinhole camera.
+        ``matrix`` then maps *undistorted* pixels to the floor, and :meth:`pixel_to_world`
+        undistorts first.
+    camera : str
+        Name of the camera (the ``camera`` column of a trajectory).
     """
 
     matrix: np.ndarray
@@ -255,6 +274,8 @@ class Calibration:
     x_range: tuple[float, float] | None = None
     grid_spacing: float = DEFAULT_GRID_SPACING
     labels: tuple[str, ...] = field(default=())
+    lens: Lens | None = None
+    camera: str = DEFAULT_CAMERA
 
     @classmethod
     def from_points(
@@ -268,6 +289,8 @@ class Calibration:
         refine: bool = True,
         max_reprojection_error: float = DEFAULT_MAX_REPROJECTION_ERROR,
         labels: Sequence[str] | None = None,
+        lens: Lens | None = None,
+        camera: str = DEFAULT_CAMERA,
     ) -> Calibration:
         """Fit a calibration and check that every point reprojects within tolerance.
 
@@ -287,6 +310,10 @@ class Calibration:
             Largest accepted reprojection error of any point (pixels).
         labels : sequence of str, optional
             Names of the points for error messages (default ``point 1``, ``point 2``, ...).
+        lens : Lens, optional
+            Lens distortion of the camera: the pixels are undistorted before the fit.
+        camera : str, default ``cam1``
+            Name of the camera.
 
         Returns
         -------
@@ -298,14 +325,14 @@ class Calibration:
             Degenerate points (see :func:`fit_homography`) or a point whose reprojection error
             exceeds ``max_reprojection_error``.
         """
-        h = fit_homography(pixel, world, refine=refine)
-        pix, wld = np.asarray(pixel, float), np.asarray(world, float)
+        pix, wld = _as_points(pixel, "pixel"), _as_points(world, "world")
+        h = fit_homography(pix if lens is None else lens.undistort(pix), wld, refine=refine)
         names = tuple(labels) if labels is not None else tuple(
             f"point {i + 1}" for i in range(len(pix))
         )
         if walls is None:
             walls = (float(wld[:, 1].min()), float(wld[:, 1].max()))
-        cal = cls(h, pix, wld, walls, x_range, grid_spacing, names)
+        cal = cls(h, pix, wld, walls, x_range, grid_spacing, names, lens, camera)
         errors = cal.reprojection_px
         worst = int(np.argmax(errors))
         if errors[worst] > max_reprojection_error:
@@ -335,7 +362,22 @@ class Calibration:
         ndarray, shape (..., 2)
             Floor positions ``(x, y)`` in metres.
         """
-        return apply_homography(self.matrix, uv)[0]
+        return self.pixel_to_world_scale(uv)[0]
+
+    def pixel_to_world_scale(
+        self, uv: np.ndarray | Sequence[float]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Like :meth:`pixel_to_world`, also returning the homography's homogeneous scale.
+
+        Returns
+        -------
+        xy : ndarray, shape (..., 2)
+            Floor positions (m).
+        w : ndarray, shape (...)
+            Homogeneous scale; its sign tells which side of the horizon a pixel is.
+        """
+        ideal = uv if self.lens is None else self.lens.undistort(uv)
+        return apply_homography(self.matrix, ideal)
 
     def world_to_pixel(self, xy: np.ndarray | Sequence[float]) -> np.ndarray:
         """Map flume floor positions to the image.
@@ -350,7 +392,8 @@ class Calibration:
         ndarray, shape (..., 2)
             Pixel positions ``(u, v)``.
         """
-        return apply_homography(self.inverse, xy)[0]
+        ideal = apply_homography(self.inverse, xy)[0]
+        return ideal if self.lens is None else self.lens.distort(ideal)
 
     @property
     def reprojection_px(self) -> np.ndarray:
@@ -451,7 +494,9 @@ def load_calibration(path: str | Path) -> Calibration:
     ``[tape_marks]`` table (``x = [...]``, ``left = [[u, v], ...]``, ``right = [[u, v], ...]``,
     ``width``), plus the optional top-level keys ``width`` (m; walls at ``y = 0`` and
     ``y = width``), ``x_range = [x0, x1]`` (m), ``grid_spacing`` (m, default 0.5),
-    ``max_reprojection_error`` (px, default 5) and ``refine`` (bool, default true).
+    ``max_reprojection_error`` (px, default 5), ``refine`` (bool, default true), ``lens``
+    (path of a lens file, relative to the calibration file: the clicked and the tracked
+    pixels are undistorted first) and ``camera`` (its name, default ``cam1``).
 
     Parameters
     ----------
@@ -480,15 +525,29 @@ def load_calibration(path: str | Path) -> Calibration:
     except (OSError, UnicodeDecodeError) as exc:
         raise UserError(f"cannot read calibration file {path}: {exc}") from exc
     try:
-        return _calibration_from_dict(data)
+        return _calibration_from_dict(data, path.parent)
     except UserError as exc:
         cls = type(exc) if isinstance(exc, CalibrationError) else UserError
         raise cls(f"calibration file {path}: {exc}", key=exc.key) from None
 
 
-def _calibration_from_dict(data: dict) -> Calibration:
-    """Build a :class:`Calibration` from a parsed calibration file."""
+def _calibration_from_dict(data: dict, base: Path | None = None) -> Calibration:
+    """Build a :class:`Calibration` from a parsed calibration file.
+
+    ``base`` is the folder a ``lens`` file is relative to; None (a calibration shown in the
+    documentation): the lens file is not read and the camera is taken as a pinhole.
+    """
     _check_keys(data, _TOP_KEYS, "")
+    lens = None
+    if "lens" in data:
+        if not isinstance(data["lens"], str):
+            raise UserError("lens must be the path of a lens file (flotsim calibrate-lens)",
+                            key="lens")
+        if base is not None:
+            lens = load_lens(base / data["lens"])
+    camera = data.get("camera", DEFAULT_CAMERA)
+    if not isinstance(camera, str) or not camera:
+        raise UserError("camera must be a name (a string)", key="camera")
     width = _number(data, "width", positive=True)
     pixel, world, labels = _points_from_dict(data.get("points", []))
     if "tape_marks" in data:
@@ -516,6 +575,8 @@ def _calibration_from_dict(data: dict) -> Calibration:
         refine=refine,
         max_reprojection_error=DEFAULT_MAX_REPROJECTION_ERROR if max_err is None else max_err,
         labels=labels,
+        lens=lens,
+        camera=camera,
     )
 
 

@@ -21,16 +21,16 @@ def add_video_verbs(sub: argparse._SubParsersAction) -> None:
 def _add_track(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "track", help=_TRACK_HELP,
-        description=_TRACK_HELP + ": one row per frame, header time,x,y,pixel_u,pixel_v,"
-        "detected (time = frame / fps in s, x and y on the flume floor in m, pixels of that "
-        "position, detected 0/1).",
+        description=_TRACK_HELP + ": one row per body and frame, header time,body,x,y,yaw,"
+        "detected,camera (time = frame / fps in s, x and y on the flume floor in m, yaw of "
+        "the long axis in degrees, detected 0/1, the camera's name).",
     )
     p.add_argument("video", metavar="VIDEO",
                    help="video file, or an image-sequence pattern such as img_%%04d.png")
     p.add_argument("--calibration", required=True, metavar="CALIB.toml",
                    help="perspective calibration file ([[points]] and/or [tape_marks])")
     p.add_argument("--out", required=True, metavar="TRAJ.csv",
-                   help="trajectory CSV to write (TRAJ_<target>.csv for several targets); "
+                   help="trajectory CSV to write (every body, one row per body and frame); "
                    "the overlay goes to TRAJ_overlay.png")
     p.add_argument("--colour", "--color", action="append", default=[], metavar="NAME",
                    help="colour preset of a debris: red, green, white, wood (alias nude); "
@@ -38,6 +38,12 @@ def _add_track(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--hsv", action="append", default=[], metavar="H1,S1,V1,H2,S2,V2",
                    help="explicit HSV bounds (OpenCV: H 0-179, S,V 0-255; H1 > H2 wraps "
                    "around 0); repeat for several debris")
+    p.add_argument("--count", action="append", default=[], metavar="N|COLOUR=N",
+                   help="number of bodies of each colour (N for all, or COLOUR=N, "
+                   "repeatable); default: as many as blobs in the first frame with any")
+    p.add_argument("--gate", type=float, default=0.1, metavar="M",
+                   help="farthest a blob may be from a body's predicted position, m (default "
+                   "0.1, widened by 3 sigma of the prediction)")
     p.add_argument("--start", type=float, default=0.0, metavar="S",
                    help="first time to track (s from the start of the video, default 0)")
     p.add_argument("--end", type=float, default=None, metavar="E",
@@ -70,6 +76,9 @@ def _add_compare(sub: argparse._SubParsersAction) -> None:
     p.add_argument("run_dir", metavar="RUN_DIR", help="simulation output holding debris.csv")
     p.add_argument("--body", default=None, metavar="NAME",
                    help="simulated body to compare (needed when there are several)")
+    p.add_argument("--tracked", default=None, metavar="NAME",
+                   help="tracked body of TRAJ.csv to compare (needed when it holds several "
+                   "and none is named like --body)")
     p.add_argument("--time-offset", type=float, default=0.0, metavar="S",
                    help="video time of the gate opening (simulation t = 0), subtracted from "
                    "the measured times (default 0)")
@@ -91,13 +100,32 @@ def _targets(args: argparse.Namespace) -> list:
     return targets
 
 
+def _counts(texts: list[str]) -> int | dict[str, int] | None:
+    """``--count``: one number for every colour, or ``COLOUR=N`` entries."""
+    from flotsim.errors import UserError
+
+    if not texts:
+        return None
+    plain = [t for t in texts if "=" not in t]
+    named = [t for t in texts if "=" in t]
+    try:
+        if plain and (named or len(plain) > 1):
+            raise ValueError
+        if plain:
+            return int(plain[0])
+        return {k.strip(): int(v) for k, v in (t.split("=", 1) for t in named)}
+    except ValueError:
+        raise UserError(f"--count needs N or COLOUR=N (one plain N at most), got "
+                        f"{' '.join(texts)}") from None
+
+
 def run_track(args: argparse.Namespace) -> int:
     """``flotsim track``: track, write the trajectory CSV(s) and the overlay."""
     from flotsim.video._cv import require_cv2
 
     require_cv2()  # first, so that a missing OpenCV is reported before anything else
     from flotsim.video.overlay import draw_overlay, save_image
-    from flotsim.video.tracking import output_paths, overlay_path, track_video, write_trajectory
+    from flotsim.video.tracking import overlay_path, track_video, write_trajectory
 
     result = track_video(
         args.video,
@@ -112,19 +140,20 @@ def run_track(args: argparse.Namespace) -> int:
         min_area=args.min_area,
         opening=args.opening,
         roi=args.roi,
+        count=_counts(args.count),
+        gate=args.gate,
     )
     print(result.calibration.summary())
     first, last = result.frame_range
     print(f"tracked frames {first} to {last} at {result.fps:g} fps "
           f"({first / result.fps:.3f} to {last / result.fps:.3f} s)")
-    paths = output_paths(args.out, [t.name for t in result.targets])
-    for target in result.targets:
-        path = write_trajectory(result.trajectories[target.name], paths[target.name])
-        detected, interpolated, missing = result.counts(target.name)
-        print(f"{target.name}: {detected} frames detected, {interpolated} interpolated, "
-              f"{missing} missing -> {path}")
+    for name in result.trajectories:
+        detected, interpolated, missing = result.counts(name)
+        print(f"{name}: {detected} frames detected, {interpolated} interpolated, "
+              f"{missing} missing")
+    print(f"trajectory: {write_trajectory(result.trajectories, args.out)}")
     if args.overlay:
-        paths = [(t, result.trajectories[t.name]) for t in result.targets]
+        paths = [(result.colours[name], df) for name, df in result.trajectories.items()]
         image = draw_overlay(result.frame, result.calibration, paths)
         print(f"overlay: {save_image(image, overlay_path(args.out))}")
     return 0
@@ -138,6 +167,7 @@ def run_compare(args: argparse.Namespace) -> int:
         args.trajectory,
         args.run_dir,
         args.body,
+        tracked=args.tracked,
         time_offset=args.time_offset,
         out_dir=None if args.out is None else Path(args.out),
         include_interpolated=args.include_interpolated,

@@ -137,11 +137,49 @@ def _body_rows(debris: pd.DataFrame, body: str | None, where: Path) -> tuple[str
     return body, rows
 
 
+def tracked_rows(measured: pd.DataFrame, tracked: str | None,
+                 body: str | None = None) -> pd.DataFrame:
+    """The rows of one tracked body of a trajectory table.
+
+    Parameters
+    ----------
+    measured : DataFrame
+        A trajectory (:func:`~flotsim.video.tracking.read_trajectory`); a table without a
+        ``body`` column is one body.
+    tracked : str or None
+        The tracked body; None: the only one, or the one named ``body``.
+    body : str, optional
+        The simulated body it is compared with.
+
+    Returns
+    -------
+    DataFrame
+    """
+    if "body" not in measured:
+        return measured
+    names = list(dict.fromkeys(measured["body"]))
+    if tracked is None:
+        if len(names) == 1:
+            return measured
+        if body in names:
+            tracked = body
+        else:
+            raise UserError(
+                f"the trajectory holds {len(names)} bodies ({', '.join(names)}); choose one "
+                "with --tracked, or compare them all with --all"
+            )
+    if tracked not in names:
+        raise UserError(f"unknown tracked body '{tracked}' (the trajectory holds: "
+                        f"{', '.join(names) or 'none'})")
+    return measured[measured["body"] == tracked].reset_index(drop=True)
+
+
 def compare_trajectory(
     trajectory: str | Path | pd.DataFrame,
     run_dir: str | Path,
     body: str | None = None,
     *,
+    tracked: str | None = None,
     time_offset: float = 0.0,
     out_dir: str | Path | None = None,
     include_interpolated: bool = False,
@@ -157,6 +195,9 @@ def compare_trajectory(
         Simulation output directory holding ``debris.csv``.
     body : str, optional
         Simulated body; may be omitted when ``debris.csv`` has only one.
+    tracked : str, optional
+        Tracked body of the trajectory; may be omitted when it holds one, or one named like
+        ``body``.
     time_offset : float, default 0
         Video time (s) of simulation time 0 (the gate opening): measured times are shifted
         by subtracting it.
@@ -174,6 +215,7 @@ def compare_trajectory(
     run_dir = Path(run_dir)
     measured = trajectory if isinstance(trajectory, pd.DataFrame) else read_trajectory(trajectory)
     body, sim = _body_rows(read_debris(run_dir), body, run_dir / "debris.csv")
+    measured = tracked_rows(measured, tracked, body)
     use = measured["detected"] == 1
     if include_interpolated:
         use |= interpolated_rows(measured)

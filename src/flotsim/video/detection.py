@@ -238,8 +238,8 @@ def floor_mask(
     """
     rows, cols = shape
     vv, uu = np.mgrid[0:rows, 0:cols]
-    world, w = apply_homography(calibration.matrix, np.stack([uu, vv], axis=-1))
-    side = np.sign(apply_homography(calibration.matrix, calibration.pixel)[1][0])
+    world, w = calibration.pixel_to_world_scale(np.stack([uu, vv], axis=-1).astype(float))
+    side = np.sign(calibration.pixel_to_world_scale(calibration.pixel[:1])[1][0])
     y0, y1 = calibration.walls
     with np.errstate(invalid="ignore"):
         inside = (w * side > 0) & (world[..., 1] >= y0 - margin) & (world[..., 1] <= y1 + margin)

@@ -32,6 +32,9 @@ def _world_polyline(
     keep = (w * side > 0) & np.all(np.isfinite(uv), axis=1)
     if keep.sum() < 2:
         return None
+    if calibration.lens is not None:
+        uv = uv.copy()
+        uv[keep] = calibration.lens.distort(uv[keep])
     limit = 4 * max(shape)
     return np.clip(uv[keep], -limit, limit).round().astype(np.int32).reshape(-1, 1, 2)
 
@@ -51,9 +54,10 @@ def draw_grid(image: np.ndarray, calibration: Calibration, x_range: tuple[float,
     y0, y1 = calibration.walls
     s = calibration.grid_spacing
     x0, x1 = x_range
+    across = np.linspace(y0, y1, 20)  # a line is curved in an image with lens distortion
     for k in range(int(np.ceil(x0 / s - 1e-9)), int(np.floor(x1 / s + 1e-9)) + 1):
         x = k * s
-        line = _world_polyline(calibration, np.array([[x, y0], [x, y1]]), shape)
+        line = _world_polyline(calibration, np.column_stack([np.full(20, x), across]), shape)
         if line is None:
             continue
         cv2.polylines(image, [line], False, _GRID_BGR, 1, cv2.LINE_AA)
@@ -114,6 +118,54 @@ def draw_path(image: np.ndarray, trajectory: pd.DataFrame, colour: tuple[int, in
                        cv2.MARKER_SQUARE, 9, 2)
 
 
+def draw_yaw(image: np.ndarray, calibration: Calibration, trajectory: pd.DataFrame,
+             colour: tuple[int, int, int], every: int = 10, length: float = 0.12) -> None:
+    """Draw the body's long axis (a bar ``length`` m long on the floor, centred on the body)
+    every ``every`` detected frames and at the last one, in place.
+
+    Parameters
+    ----------
+    image : ndarray, shape (rows, cols, 3), uint8
+    calibration : Calibration
+    trajectory : DataFrame
+        Columns ``x, y, yaw`` (m, m, degrees) and ``detected``.
+    colour : tuple of int
+        (B, G, R).
+    every : int, default 10
+        Spacing of the bars (detected frames).
+    length : float, default 0.12
+        Length of a bar on the floor (m).
+    """
+    cv2 = require_cv2()
+    if "yaw" not in trajectory:
+        return
+    rows = trajectory[(trajectory["detected"] == 1) & trajectory["yaw"].notna()]
+    if rows.empty:
+        return
+    picked = rows.iloc[sorted({*range(0, len(rows), every), len(rows) - 1})]
+    xy = picked[["x", "y"]].to_numpy(float)
+    a = np.radians(picked["yaw"].to_numpy(float))
+    half = 0.5 * length * np.column_stack([np.cos(a), np.sin(a)])
+    ends = calibration.world_to_pixel(np.concatenate([xy - half, xy + half]))
+    n = len(xy)
+    for p, q in zip(ends[:n], ends[n:], strict=True):
+        if np.all(np.isfinite(p)) and np.all(np.isfinite(q)):
+            cv2.line(image, tuple(int(round(c)) for c in p), tuple(int(round(c)) for c in q),
+                     colour, 2, cv2.LINE_AA)
+
+
+def with_pixels(calibration: Calibration, trajectory: pd.DataFrame) -> pd.DataFrame:
+    """A copy of a trajectory with ``pixel_u, pixel_v``: its positions seen by the camera."""
+    df = trajectory.copy()
+    xy = df[["x", "y"]].to_numpy(float)
+    uv = np.full_like(xy, np.nan)
+    ok = np.all(np.isfinite(xy), axis=1)
+    if ok.any():
+        uv[ok] = calibration.world_to_pixel(xy[ok])
+    df["pixel_u"], df["pixel_v"] = uv[:, 0], uv[:, 1]
+    return df
+
+
 def draw_overlay(
     frame: np.ndarray,
     calibration: Calibration,
@@ -127,7 +179,8 @@ def draw_overlay(
         Backdrop (BGR).
     calibration : Calibration
     paths : list of (Target, DataFrame)
-        Each target with its trajectory.
+        Each body (a target named like it) with its trajectory (``x, y``, m; ``yaw``,
+        degrees, drawn as a bar every 10 detected frames).
 
     Returns
     -------
@@ -145,7 +198,8 @@ def draw_overlay(
     draw_grid(image, calibration, (lo, hi))
     draw_calibration_points(image, calibration)
     for row, (target, df) in enumerate(paths):
-        draw_path(image, df, target.draw_bgr)
+        draw_path(image, with_pixels(calibration, df), target.draw_bgr)
+        draw_yaw(image, calibration, df, target.draw_bgr)
         cv2.putText(image, target.name, (8, 16 + 16 * row), cv2.FONT_HERSHEY_SIMPLEX, 0.45,
                     target.draw_bgr, 1, cv2.LINE_AA)
     return image

@@ -1,28 +1,39 @@
 """Tracking debris through a video: detection per frame, gap filling, trajectory files.
 
-A trajectory is a table with one row per tracked frame and the columns
-``time,x,y,pixel_u,pixel_v,detected`` (the header of ``TRAJ.csv``, exactly):
+A trajectory file holds every tracked body, one row per body per tracked frame (long
+format, like the simulation's ``debris.csv``), with the columns
+``time,body,x,y,yaw,detected,camera`` (its header, exactly; declared with their units in
+:data:`flotsim.io.layouts.TRACK_COLUMNS`):
 
 ``time``
     Frame index / fps (s), counted from the first frame of the video.
+``body``
+    The body's name: the colour's (``red``), or ``red-1, red-2, ...`` for several bodies of
+    one colour, numbered by their initial position along the flume.
 ``x, y``
-    Floor position of the debris (m), flume coordinates of the calibration.
-``pixel_u, pixel_v``
-    Its image position (px): the projection of ``x, y`` through the calibration.
+    Floor position of the body (m), flume coordinates of the calibration.
+``yaw``
+    Direction of the body's long axis (degrees, counter-clockwise from +x), unwrapped over
+    time; empty for a body whose blob is not elongated.
 ``detected``
-    1 when the debris was found in that frame, 0 when it was not.
+    1 when the body was found in that frame, 0 when it was not.
+``camera``
+    The camera that saw it (the calibration's ``camera``); empty when it has no position.
 
 Frames without a detection are kept.  Those in a short gap (at most ``max_gap`` frames with
 a detection on both sides) are filled by linear interpolation: they read ``detected = 0``
 *with* a position.  Frames of longer, leading or trailing gaps read ``detected = 0`` with
 empty position fields.  In memory (:class:`TrackResult`, :func:`read_trajectory`) the table
 carries a derived column ``interpolated`` (0/1) that makes the first kind explicit.
+
+Files of flotsim 0.x (one body, header ``time,x,y,pixel_u,pixel_v,detected``) are still
+read: their body is called ``body``.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -30,18 +41,16 @@ import pandas as pd
 
 from flotsim.errors import UserError
 from flotsim.io.layouts import TRACK_COLUMNS, header
+from flotsim.video._cv import require_cv2
 from flotsim.video.calibration import Calibration, load_calibration
-from flotsim.video.detection import (
-    Detector,
-    MedianBackground,
-    MOG2Background,
-    Target,
-    floor_mask,
-)
+from flotsim.video.detection import MedianBackground, MOG2Background, Target, clean_mask
+from flotsim.video.multitrack import DEFAULT_GATE, ColourTracker, FloorMap, measure_blobs
 from flotsim.video.reader import VideoReader
 
 #: the columns of a trajectory file, in order (its header, exactly).
 TRAJECTORY_COLUMNS = tuple(header(TRACK_COLUMNS))
+#: the header of the one-body trajectory files of flotsim 0.x, still read.
+LEGACY_COLUMNS = ("time", "x", "y", "pixel_u", "pixel_v", "detected")
 #: background-subtraction methods of :func:`track_video`.
 BACKGROUND_METHODS = ("none", "median", "mog2")
 #: number of frames sampled for the median background.
@@ -55,9 +64,9 @@ class TrackResult:
     Attributes
     ----------
     trajectories : dict of str to DataFrame
-        Target name → trajectory (columns :data:`TRAJECTORY_COLUMNS` + ``interpolated``).
+        Body name → trajectory (columns :data:`TRAJECTORY_COLUMNS` + ``interpolated``).
     targets : list of Target
-        The tracked targets, in order.
+        The tracked targets (colours), in order.
     calibration : Calibration
     fps : float
         Frame rate used for the times (frames per second).
@@ -73,6 +82,12 @@ class TrackResult:
     fps: float
     frame_range: tuple[int, int]
     frame: np.ndarray
+    colours: dict[str, Target] = field(default_factory=dict)
+
+    @property
+    def table(self) -> pd.DataFrame:
+        """DataFrame: every body's rows in one table, sorted by time (then body order)."""
+        return combine(self.trajectories)
 
     def counts(self, name: str) -> tuple[int, int, int]:
         """Frames of target ``name`` that were detected, interpolated and missing."""
@@ -92,8 +107,8 @@ def fill_gaps(
 
     Parameters
     ----------
-    positions : ndarray, shape (n, 2)
-        Positions per frame (m), NaN where not detected.
+    positions : ndarray, shape (n, k)
+        Positions (or any per-frame values) per frame, NaN where not detected.
     detected : ndarray, shape (n,), bool
         Whether each frame has a detection.
     max_gap : int
@@ -101,7 +116,7 @@ def fill_gaps(
 
     Returns
     -------
-    filled : ndarray, shape (n, 2)
+    filled : ndarray, shape (n, k)
         Positions with the short gaps filled.
     interpolated : ndarray, shape (n,), bool
         True on the filled frames.
@@ -120,26 +135,28 @@ def fill_gaps(
 
 def _make_trajectory(
     indices: np.ndarray,
+    body: str,
     positions: np.ndarray,
+    yaw: np.ndarray,
     fps: float,
-    calibration: Calibration,
+    camera: str,
     max_gap: int,
 ) -> pd.DataFrame:
-    """Trajectory table from per-frame detections (NaN rows = not detected)."""
+    """Trajectory table of one body from per-frame detections (NaN rows = not detected);
+    ``yaw`` in radians, written in degrees."""
     detected = np.all(np.isfinite(positions), axis=1)
-    filled, interpolated = fill_gaps(positions, detected, max_gap)
-    pixels = np.full_like(filled, np.nan)
-    ok = np.all(np.isfinite(filled), axis=1)
-    if ok.any():
-        pixels[ok] = calibration.world_to_pixel(filled[ok])
+    values = np.column_stack([positions, yaw])
+    filled, interpolated = fill_gaps(values, detected, max_gap)
+    has = np.all(np.isfinite(filled[:, :2]), axis=1)
     return pd.DataFrame(
         {
             "time": indices / fps,
+            "body": body,
             "x": filled[:, 0],
             "y": filled[:, 1],
-            "pixel_u": pixels[:, 0],
-            "pixel_v": pixels[:, 1],
+            "yaw": np.degrees(filled[:, 2]),
             "detected": detected.astype(int),
+            "camera": np.where(has, camera, ""),
             "interpolated": interpolated.astype(int),
         }
     )
@@ -231,18 +248,20 @@ def track_video(
     min_area: int = 20,
     opening: int = 3,
     roi: bool = True,
+    count: int | dict[str, int] | None = None,
+    gate: float = DEFAULT_GATE,
 ) -> TrackResult:
-    """Track coloured debris through a video.
+    """Track coloured debris through a video: every body of every target colour.
 
     Parameters
     ----------
     video : str or Path
         Video file, or image-sequence pattern (``img_%04d.png``, needs ``fps``).
     calibration : Calibration or path
-        The perspective calibration, or its TOML file.
+        The perspective calibration (with its lens, if any), or its TOML file.
     targets : list of Target, optional
-        The debris to track (see :func:`~flotsim.video.detection.preset_target`); may be
-        omitted with background subtraction, which then tracks the largest moving blob.
+        The colours to track (see :func:`~flotsim.video.detection.preset_target`); may be
+        omitted with background subtraction, which then tracks the moving blobs.
     start, end : float, optional
         Time window (s from the start of the video) to track; ``end`` None: to the end.
     fps : float, optional
@@ -262,15 +281,25 @@ def track_video(
         Size (pixels) of the morphological opening that removes noise (0: none).
     roi : bool, default True
         Search only the floor between the walls (and inside the calibration's ``x_range``).
+    count : int or dict, optional
+        Number of bodies of each colour (one number for all, or target name → number);
+        None: as many as blobs in the first frame that has any.
+    gate : float, default 0.1
+        Farthest a blob may be from a body's predicted position (m), widened by three
+        standard deviations of the prediction (see :mod:`flotsim.video.multitrack`).
 
     Returns
     -------
     TrackResult
+        With one trajectory per body.
     """
     _check_options(start, end, fps, max_gap, min_area, opening)
     if bg_threshold is not None and not (math.isfinite(bg_threshold) and bg_threshold >= 0):
         raise UserError(f"--bg-threshold must be >= 0, got {bg_threshold:g}")
+    if not (math.isfinite(gate) and gate > 0):
+        raise UserError(f"--gate must be a positive distance (m), got {gate:g}")
     targets = _resolve_targets(targets, background)
+    counts = _resolve_counts(count, targets)
     if not isinstance(calibration, Calibration):
         calibration = load_calibration(calibration)
     with VideoReader(video) as reader:
@@ -278,55 +307,118 @@ def track_video(
         if rate is None:
             raise UserError(f"video {video} has no frame rate: give it with --fps")
         first, last = _frame_bounds(start, end, rate)
-        model: MedianBackground | MOG2Background | None = None
-        if background == "median":
-            threshold = 30.0 if bg_threshold is None else bg_threshold
-            model = _median_background(video, first, last, threshold)
-        elif background == "mog2":
-            initial = _median_background(video, first, last, 0.0).image
-            model = MOG2Background(16.0 if bg_threshold is None else bg_threshold, initial=initial)
-        indices, found, backdrop, detector = [], {t.name: [] for t in targets}, None, None
+        model = _background_model(video, background, bg_threshold, first, last)
+        trackers = [ColourTracker(t.name, counts[t.name], 1.0 / rate, gate) for t in targets]
+        indices, backdrop, floor, mask_roi = [], None, None, None
+        cv2 = require_cv2()
         for index, frame in reader.frames(first, last):
-            if detector is None:
+            if floor is None:
                 _check_frame_size(calibration, frame)
-                mask = floor_mask(calibration, frame.shape[:2]) if roi else None
-                detector = Detector(
-                    targets, calibration, roi=mask, background=model, opening=opening,
-                    min_area=min_area,
-                )
+                floor = FloorMap(calibration, frame.shape[:2])
+                mask_roi = floor.roi if roi else None
                 backdrop = frame.copy()
             indices.append(index)
-            for name, pos in detector.detect(frame).items():
-                found[name].append((np.nan, np.nan) if pos is None else pos)
+            hsv = cv2.cvtColor(frame, cv2.COLOR_BGR2HSV)
+            fg = None if model is None else model.foreground(frame)
+            for target, tracker in zip(targets, trackers, strict=True):
+                mask = fg.copy() if target.colour is None else target.colour.mask(hsv)
+                if fg is not None and target.colour is not None:
+                    mask = cv2.bitwise_and(mask, fg)
+                if mask_roi is not None:
+                    mask = cv2.bitwise_and(mask, mask_roi)
+                tracker.step(measure_blobs(clean_mask(mask, opening), floor, min_area))
     if not indices:
         window = f"{start:g} s to {'the end' if end is None else f'{end:g} s'}"
         raise UserError(f"video {video} has no frames from {window} (at {rate:g} fps)")
     idx = np.asarray(indices, dtype=float)
-    trajectories = {
-        name: _make_trajectory(idx, np.asarray(pos, float), rate, calibration, max_gap)
-        for name, pos in found.items()
-    }
+    trajectories, colours = {}, {}
+    for target, tracker in zip(targets, trackers, strict=True):
+        for name, (xy, yaw) in tracker.bodies().items():
+            trajectories[name] = _make_trajectory(idx, name, xy, yaw, rate, calibration.camera,
+                                                  max_gap)
+            colours[name] = replace(target, name=name)
     return TrackResult(
-        trajectories, targets, calibration, rate, (indices[0], indices[-1]), backdrop
+        trajectories, targets, calibration, rate, (indices[0], indices[-1]), backdrop, colours
     )
 
 
-def write_trajectory(trajectory: pd.DataFrame, path: str | Path) -> Path:
-    """Write a trajectory CSV with the header ``time,x,y,pixel_u,pixel_v,detected``.
+def _background_model(
+    video: str | Path, background: str, bg_threshold: float | None, first: int,
+    last: int | None,
+) -> MedianBackground | MOG2Background | None:
+    """The background model of ``--background`` (None for ``none``)."""
+    if background == "median":
+        threshold = 30.0 if bg_threshold is None else bg_threshold
+        return _median_background(video, first, last, threshold)
+    if background == "mog2":
+        initial = _median_background(video, first, last, 0.0).image
+        return MOG2Background(16.0 if bg_threshold is None else bg_threshold, initial=initial)
+    return None
+
+
+def _resolve_counts(
+    count: int | dict[str, int] | None, targets: list[Target]
+) -> dict[str, int | None]:
+    """Number of bodies per target name (None: automatic)."""
+    names = [t.name for t in targets]
+    if count is None:  # automatic, but the moving blob of background subtraction is one
+        return {t.name: 1 if t.colour is None else None for t in targets}
+    if isinstance(count, int):
+        return {name: count for name in names}
+    unknown = sorted(set(count) - set(names))
+    if unknown:
+        raise UserError(f"--count names {', '.join(unknown)}, which is not a tracked colour "
+                        f"(tracked: {', '.join(names)})")
+    return {name: count.get(name) for name in names}
+
+
+def combine(trajectories: dict[str, pd.DataFrame]) -> pd.DataFrame:
+    """Every body's trajectory in one table, sorted by time, then in the bodies' order.
 
     Parameters
     ----------
-    trajectory : DataFrame
+    trajectories : dict of str to DataFrame
+        Body name → its rows.
+
+    Returns
+    -------
+    DataFrame
+    """
+    if not trajectories:
+        return pd.DataFrame(columns=[*TRAJECTORY_COLUMNS, "interpolated"])
+    order = {name: i for i, name in enumerate(trajectories)}
+    df = pd.concat(list(trajectories.values()), ignore_index=True)
+    key = df["body"].map(order)
+    return df.assign(_order=key).sort_values(["time", "_order"], kind="stable") \
+        .drop(columns="_order").reset_index(drop=True)
+
+
+def split_bodies(trajectory: pd.DataFrame) -> dict[str, pd.DataFrame]:
+    """A trajectory table → body name → its rows (in the order the bodies first appear)."""
+    names = list(dict.fromkeys(trajectory["body"]))
+    return {name: trajectory[trajectory["body"] == name].reset_index(drop=True)
+            for name in names}
+
+
+def write_trajectory(trajectory: pd.DataFrame | dict[str, pd.DataFrame],
+                     path: str | Path) -> Path:
+    """Write a trajectory CSV with the header ``time,body,x,y,yaw,detected,camera``.
+
+    Parameters
+    ----------
+    trajectory : DataFrame or dict of str to DataFrame
         Columns :data:`TRAJECTORY_COLUMNS` (others, such as ``interpolated``, are not
-        written: an interpolated frame is a row with ``detected = 0`` and a position).
+        written: an interpolated frame is a row with ``detected = 0`` and a position), or
+        one such table per body (:attr:`TrackResult.trajectories`).  A table without
+        ``body``, ``yaw`` or ``camera`` gets ``body``, empty yaw and empty camera.
     path : str or Path
         The CSV file; its directory is created when missing.
 
     Returns
     -------
     Path
-        The file written.  Times and positions have 6 decimals (µs, µm); undetected frames
-        without a position have empty ``x, y, pixel_u, pixel_v`` fields.
+        The file written.  Times and positions have 6 decimals (µs, µm), yaw 4 (degrees);
+        undetected frames without a position have empty ``x, y, yaw, camera`` fields.
 
     Raises
     ------
@@ -334,8 +426,14 @@ def write_trajectory(trajectory: pd.DataFrame, path: str | Path) -> Path:
         When the file cannot be written.
     """
     path = Path(path)
-    df = trajectory.loc[:, list(TRAJECTORY_COLUMNS)].copy()
+    df = combine(trajectory) if isinstance(trajectory, dict) else trajectory.copy()
+    defaults = {"body": "body", "yaw": np.nan, "camera": ""}
+    for col, value in defaults.items():
+        if col not in df:
+            df[col] = value
+    df = df.loc[:, list(TRAJECTORY_COLUMNS)]
     df["detected"] = df["detected"].astype(int)
+    df["yaw"] = df["yaw"].round(4)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         df.to_csv(path, index=False, float_format="%.6f", na_rep="")
@@ -355,7 +453,9 @@ def read_trajectory(path: str | Path) -> pd.DataFrame:
     -------
     DataFrame
         Columns :data:`TRAJECTORY_COLUMNS` (numeric; missing positions NaN, ``detected``
-        0/1) plus the derived ``interpolated``: 1 on undetected rows that have a position.
+        0/1, ``body`` and ``camera`` strings) plus the derived ``interpolated``: 1 on
+        undetected rows that have a position.  A file of flotsim 0.x (header
+        ``time,x,y,pixel_u,pixel_v,detected``) is read as one body called ``body``.
 
     Raises
     ------
@@ -367,20 +467,30 @@ def read_trajectory(path: str | Path) -> pd.DataFrame:
     if not path.is_file():
         raise UserError(f"trajectory file not found: {path}")
     try:
-        df = pd.read_csv(path)
+        df = pd.read_csv(path, dtype={"body": str, "camera": str}, keep_default_na=False,
+                         na_values=[""])
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise UserError(f"cannot read trajectory file {path}: {reason}") from exc
+    if tuple(df.columns[: len(LEGACY_COLUMNS)]) == LEGACY_COLUMNS:
+        df = df.loc[:, list(LEGACY_COLUMNS)].drop(columns=["pixel_u", "pixel_v"])
+        df.insert(1, "body", "body")
+        df.insert(4, "yaw", np.nan)
+        df["camera"] = ""
     if tuple(df.columns[: len(TRAJECTORY_COLUMNS)]) != TRAJECTORY_COLUMNS:
         raise UserError(
             f"trajectory file {path}: the header must be {','.join(TRAJECTORY_COLUMNS)}, "
             f"got {','.join(map(str, df.columns))}"
         )
-    for col in ("time", "x", "y", "pixel_u", "pixel_v", "detected"):
+    for col in ("time", "x", "y", "yaw", "detected"):
         df[col] = pd.to_numeric(df[col], errors="coerce")
     if not df["detected"].isin([0, 1]).all():
         raise UserError(f"trajectory file {path}: column 'detected' must hold 0 or 1 only")
+    if df["body"].isna().any():
+        raise UserError(f"trajectory file {path}: column 'body' must name a body on every row")
     df["detected"] = df["detected"].astype(int)
+    df["body"] = df["body"].astype(str)
+    df["camera"] = df["camera"].fillna("").astype(str)
     has_position = df[["x", "y"]].notna().all(axis=1)
     df["interpolated"] = ((df["detected"] == 0) & has_position).astype(int)
     return df
@@ -402,15 +512,6 @@ def interpolated_rows(trajectory: pd.DataFrame) -> np.ndarray:
         return trajectory["interpolated"].to_numpy() == 1
     has_position = trajectory[["x", "y"]].notna().all(axis=1).to_numpy()
     return (trajectory["detected"].to_numpy() == 0) & has_position
-
-
-def output_paths(out: str | Path, names: list[str]) -> dict[str, Path]:
-    """Trajectory file of each target: ``out`` itself for one target, else
-    ``<stem>_<name><suffix>`` next to it."""
-    out = Path(out)
-    if len(names) == 1:
-        return {names[0]: out}
-    return {name: out.with_name(f"{out.stem}_{name}{out.suffix or '.csv'}") for name in names}
 
 
 def overlay_path(out: str | Path) -> Path:
