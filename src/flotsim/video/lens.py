@@ -75,7 +75,7 @@ class Lens:
         flat = pts.reshape(-1, 1, 2)
         k = self.camera_matrix.astype(np.float64)
         criteria = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 40, 1e-10)
-        out = cv2.undistortPointsIter(flat, k, self.distortion, None, k, criteria)
+        out = cv2.undistortPoints(flat, k, self.distortion, None, None, k, criteria)
         return out.reshape(pts.shape)
 
     def distort(self, uv: np.ndarray | Sequence[float]) -> np.ndarray:

@@ -31,7 +31,7 @@ from flotsim.video.calibration import Calibration
 MIN_ELONGATION = 1.3
 #: floor areas (relative to the body's own) accepted as the whole body: smaller is partly
 #: hidden, larger is merged with another body.
-AREA_RANGE = (0.6, 1.6)
+AREA_RANGE = (0.8, 1.5)
 #: default gate (m): the farthest a blob may lie from a body's prediction (plus 3 sigma).
 DEFAULT_GATE = 0.10
 #: standard deviation of a position measurement (m) and of the bodies' acceleration (m/s²).

@@ -6,6 +6,9 @@ frames are ray cast: a yellow floor, vertical grey side walls with dark tape mar
 0.5 m at their foot, the laboratory beyond.  Coloured logs (flat rectangles on the floor,
 drawn through the floor homography) move along known paths; pixel noise is added, a grey
 patch hides the red log in a few frames, and the video is written with lossy MJPG.
+
+:mod:`flotsim.video.synthetic_lab` builds the larger laboratory scenes on this camera: a
+distorting lens, many bodies, an occluding column, ArUco tags, checkerboard photos.
 """
 
 from __future__ import annotations
@@ -97,9 +100,29 @@ def floor_image(h: np.ndarray | None = None) -> np.ndarray:
     rays come from :func:`camera_pose`.
     """
     k, rot = camera_pose()
-    uu, vv = np.meshgrid(np.arange(WIDTH, dtype=float), np.arange(HEIGHT, dtype=float))
+    return ray_cast_flume(k, rot, CAMERA_CENTRE, (WIDTH, HEIGHT))
+
+
+def ray_cast_flume(
+    k: np.ndarray, rot: np.ndarray, centre: np.ndarray, size: tuple[int, int]
+) -> np.ndarray:
+    """The empty flume seen by a pinhole camera (BGR image, shape (rows, cols, 3)).
+
+    Parameters
+    ----------
+    k : ndarray, shape (3, 3)
+        Intrinsics (px).
+    rot : ndarray, shape (3, 3)
+        Rotation world → camera.
+    centre : ndarray, shape (3,)
+        Camera centre (m).
+    size : tuple of int
+        ``(columns, rows)`` of the image.
+    """
+    width, height = size
+    uu, vv = np.meshgrid(np.arange(width, dtype=float), np.arange(height, dtype=float))
     rays = np.stack([uu, vv, np.ones_like(uu)], -1) @ np.linalg.inv(k).T @ rot  # world dirs
-    cx, cy, cz = CAMERA_CENTRE
+    cx, cy, cz = centre
     dx, dy, dz = rays[..., 0], rays[..., 1], rays[..., 2]
     with np.errstate(divide="ignore", invalid="ignore"):
         t_floor = np.where(dz < 0, -cz / dz, np.inf)
@@ -113,7 +136,7 @@ def floor_image(h: np.ndarray | None = None) -> np.ndarray:
         # floor: everything the walls do not hide, with a gentle illumination gradient in x
         floor = (t_floor <= t_wall) & np.isfinite(t_floor)
         light = np.clip(1.0 - 0.04 * (x_floor - 5.5), 0.9, 1.05)
-    img = np.empty((HEIGHT, WIDTH, 3), np.uint8)
+    img = np.empty((height, width, 3), np.uint8)
     img[:] = BACKGROUND_BGR
     img[wall] = WALL_BGR
     img[mark] = TAPE_BGR
