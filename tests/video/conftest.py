@@ -84,3 +84,29 @@ def run_cli(capsys):
         return code, out, err
 
     return run
+
+
+@dataclass
+class Lab:
+    """A rendered many-body laboratory scene (:mod:`flotsim.video.synthetic_lab`)."""
+
+    video: Path
+    calibration: Path
+    renderer: object
+    n_frames: int
+
+
+@pytest.fixture(scope="session")
+def lab(tmp_path_factory) -> Lab:
+    """An MJPG .avi (768 × 540, 50 fps, 100 frames) of the eight bodies of
+    :data:`~flotsim.video.synthetic_lab.BODIES` and the column, and its tape-mark
+    calibration clicked with 0.3 px noise."""
+    pytest.importorskip("cv2")
+    from flotsim.video import synthetic_lab
+
+    root = tmp_path_factory.mktemp("lab")
+    renderer = synthetic_lab.Renderer(synthetic_lab.LAB_CAMERA)
+    video = synthetic_lab.write_video(renderer, root / "lab.avi", 100)
+    calib = synthetic_lab.write_calibration(synthetic_lab.LAB_CAMERA, root / "lab.toml",
+                                            rng=np.random.default_rng(5))
+    return Lab(video, calib, renderer, 100)

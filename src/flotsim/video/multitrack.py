@@ -134,17 +134,23 @@ def measure_blobs(mask: np.ndarray, floor: FloorMap, min_area: int) -> list[Blob
         Largest first.
     """
     cv2 = require_cv2()
-    count, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    # outer contours (much faster than connectedComponentsWithStats on a large frame), each
+    # filled in its bounding box and intersected with the mask: the blob's pixels, holes out
+    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    found = []
+    for contour in contours:
+        left, top, width, height = cv2.boundingRect(contour)
+        if width * height < max(min_area, 1):
+            continue
+        crop = np.zeros((height, width), np.uint8)
+        cv2.drawContours(crop, [contour - np.array([left, top], np.int32)], -1, 255, -1)
+        inside = (crop > 0) & (mask[top : top + height, left : left + width] > 0)
+        v, u = np.nonzero(inside)
+        if len(v) >= max(min_area, 1):
+            found.append((len(v), v + top, u + left))
+    found.sort(key=lambda item: -item[0])
     blobs = []
-    order = np.argsort(-stats[1:, cv2.CC_STAT_AREA]) + 1
-    for k in order:
-        n = int(stats[k, cv2.CC_STAT_AREA])
-        if n < max(min_area, 1):
-            break
-        left, top = stats[k, cv2.CC_STAT_LEFT], stats[k, cv2.CC_STAT_TOP]
-        width, height = stats[k, cv2.CC_STAT_WIDTH], stats[k, cv2.CC_STAT_HEIGHT]
-        v, u = np.nonzero(labels[top : top + height, left : left + width] == k)
-        v, u = v + top, u + left
+    for n, v, u in found:
         a = floor.area[v, u]
         x, y = floor.x[v, u], floor.y[v, u]
         ok = np.isfinite(a) & np.isfinite(x) & np.isfinite(y)

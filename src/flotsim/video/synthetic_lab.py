@@ -126,8 +126,8 @@ class Body:
 
     @property
     def elongated(self) -> bool:
-        """Whether the body has a yaw (long/short ratio of at least 1.5)."""
-        return self.half[0] >= 1.5 * self.half[1]
+        """Whether the body is elongated (a log: long/short ratio of at least 2)."""
+        return self.half[0] >= 2.0 * self.half[1]
 
     def pose(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Centre x, y (m) and heading (rad) at times t (s)."""
@@ -161,7 +161,7 @@ BODIES = (
 LAB_CAMERA = Camera(size=(768, 540), focal=560.0, centre=(3.9, 0.5, 1.4),
                     target=(5.4, 0.5, 0.0))
 #: the grey column standing on the floor: centre (m), half width across (m), height (m).
-COLUMN = ((5.75, 0.90), 0.05, 0.45)
+COLUMN = ((5.75, 0.90), 0.08, 0.45)
 
 
 def _column_polygon(camera: Camera, k: np.ndarray) -> np.ndarray:
@@ -224,17 +224,20 @@ class Renderer:
         noisy = img.astype(np.int16) + rng.normal(0.0, noise, img.shape).round().astype(np.int16)
         return np.clip(noisy, 0, 255).astype(np.uint8)
 
-    def hidden(self, body: Body, t: float) -> bool:
-        """Whether the column hides part of the body at time t (s)."""
+    def visible(self, body: Body, t: float) -> float:
+        """Fraction of the body's image area that the column does not hide at time t (s)."""
         import cv2
 
-        if not self.column or body.pose(t)[0] <= COLUMN[0][0]:
-            return False
-        quad = _column_polygon(self.camera, self.k).astype(np.float32)
-        pts = sv.project(self.h, body.corners(t))
-        return any(cv2.pointPolygonTest(quad, (float(u), float(v)), False) >= 0
-                   for u, v in pts) or bool(
-            cv2.pointPolygonTest(quad, tuple(float(c) for c in pts.mean(0)), False) >= 0)
+        poly = sv.project(self.h, body.corners(t))
+        w, h = self.base.shape[1], self.base.shape[0]
+        mask = np.zeros((h, w), np.uint8)
+        sv._fill(mask, poly, 255)
+        total = int(np.count_nonzero(mask))
+        if not self.column or body.pose(t)[0] <= COLUMN[0][0] or total == 0:
+            return 1.0
+        cover = np.zeros_like(mask)
+        sv._fill(cover, _column_polygon(self.camera, self.k), 255)
+        return 1.0 - np.count_nonzero(cv2.bitwise_and(mask, cover)) / total
 
 
 def write_video(renderer: Renderer, path: Path, n_frames: int, fps: float = sv.FPS,
