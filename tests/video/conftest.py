@@ -110,3 +110,32 @@ def lab(tmp_path_factory) -> Lab:
     calib = synthetic_lab.write_calibration(synthetic_lab.LAB_CAMERA, root / "lab.toml",
                                             rng=np.random.default_rng(5))
     return Lab(video, calib, renderer, 100)
+
+
+@dataclass
+class LensLab:
+    """Checkerboard photos and a flume video through a lens with known distortion."""
+
+    camera: object
+    boards: list
+    video: Path
+    root: Path
+    n_frames: int
+
+
+@pytest.fixture(scope="session")
+def lens_lab(tmp_path_factory) -> LensLab:
+    """Ten PNG photos of a 9 × 6 checkerboard and a 40-frame MJPG video of the eight bodies,
+    both through :data:`~flotsim.video.synthetic_lab.BARREL` (768 × 540 px)."""
+    cv2 = pytest.importorskip("cv2")
+    from flotsim.video import synthetic_lab as sl
+
+    root = tmp_path_factory.mktemp("lens")
+    base = sl.LAB_CAMERA
+    camera = sl.Camera(base.size, base.focal, base.centre, base.target, sl.BARREL)
+    boards = []
+    for i, view in enumerate(sl.board_views(camera, n_views=10)):
+        boards.append(root / f"board_{i:02d}.png")
+        cv2.imwrite(str(boards[-1]), view)
+    video = sl.write_video(sl.Renderer(camera), root / "wide.avi", 40)
+    return LensLab(camera, boards, video, root, 40)

@@ -9,13 +9,61 @@ from flotsim.cli import registrar
 
 _TRACK_HELP = "track coloured debris in a laboratory video into a trajectory CSV"
 _COMPARE_HELP = "compare a measured trajectory with a simulated body"
+_LENS_HELP = "calibrate a camera's lens distortion from photos of a checkerboard"
 
 
 @registrar
 def add_video_verbs(sub: argparse._SubParsersAction) -> None:
-    """Add the ``track`` and ``compare`` verbs."""
+    """Add the ``track``, ``compare`` and ``calibrate-lens`` verbs."""
     _add_track(sub)
     _add_compare(sub)
+    _add_calibrate_lens(sub)
+
+
+def _add_calibrate_lens(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "calibrate-lens", help=_LENS_HELP,
+        description=_LENS_HELP + " (or a video of it): finds the board's inner corners "
+        "(OpenCV findChessboardCorners), fits the camera matrix and the distortion "
+        "coefficients k1, k2, p1, p2, k3 (calibrateCamera), prints the RMS reprojection error "
+        "and writes a lens file that a calibration file names with lens = \"lens.toml\".",
+    )
+    p.add_argument("images", nargs="+", metavar="IMAGE",
+                   help="photos of the board (PNG, JPEG, ...) or videos of it (every n-th "
+                   "frame is used)")
+    p.add_argument("--board", required=True, metavar="COLSxROWS",
+                   help="inner corners of the board per row and per column, e.g. 9x6")
+    p.add_argument("--square", required=True, type=float, metavar="M",
+                   help="side of one square, m (e.g. 0.025)")
+    p.add_argument("--out", required=True, metavar="LENS.toml", help="lens file to write")
+    p.set_defaults(func=run_calibrate_lens)
+
+
+def run_calibrate_lens(args: argparse.Namespace) -> int:
+    """``flotsim calibrate-lens``: fit the lens, print the RMS error, write the lens file."""
+    from flotsim.errors import UserError
+    from flotsim.video._cv import require_cv2
+
+    require_cv2()
+    from flotsim.video.lens import calibrate_lens, parse_board
+
+    board = parse_board(args.board)
+    lens, used = calibrate_lens(args.images, board, args.square)
+    out = Path(args.out)
+    extra = {"board": f"{board[0]}x{board[1]}", "square": args.square, "images": len(used)}
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(lens.to_toml(extra))
+    except OSError as exc:
+        raise UserError(f"cannot write {out}: {exc}") from exc
+    k, d = lens.camera_matrix, lens.distortion
+    print(f"board found in {len(used)} of {len(args.images)} input(s): {', '.join(used)}")
+    print(f"focal {k[0, 0]:.1f} x {k[1, 1]:.1f} px, centre ({k[0, 2]:.1f}, {k[1, 2]:.1f}) px, "
+          f"distortion k1 {d[0]:+.4f} k2 {d[1]:+.4f} p1 {d[2]:+.5f} p2 {d[3]:+.5f}"
+          + (f" k3 {d[4]:+.4f}" if len(d) > 4 else ""))
+    print(f"RMS reprojection error {lens.rms:.3f} px")
+    print(f"lens: {out}")
+    return 0
 
 
 def _add_track(sub: argparse._SubParsersAction) -> None:

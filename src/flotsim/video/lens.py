@@ -193,6 +193,8 @@ def _views(paths: Sequence[str | Path]):
     cv2 = require_cv2()
     for path in map(Path, paths):
         if path.suffix.lower() in IMAGE_SUFFIXES:
+            if not path.is_file():
+                raise UserError(f"image not found: {path}")
             image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
             if image is None:
                 raise UserError(f"cannot read image {path}")

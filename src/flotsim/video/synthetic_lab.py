@@ -255,7 +255,7 @@ def write_video(renderer: Renderer, path: Path, n_frames: int, fps: float = sv.F
 
 
 def write_calibration(camera: Camera, path: Path, *, rng: np.random.Generator,
-                      sigma: float = 0.3, extra: str = "") -> Path:
+                      sigma: float = 0.3, extra: str = "", max_error: float = 5.0) -> Path:
     """A tape-mark calibration file of the camera: the marks every 0.5 m that it sees,
     clicked in its (distorted) image with ``sigma`` px of noise."""
     w, h = camera.size
@@ -272,7 +272,7 @@ def write_calibration(camera: Camera, path: Path, *, rng: np.random.Generator,
         return ", ".join(f"[{u:.2f}, {v:.2f}]" for u, v in a)
 
     path.write_text(
-        f"{extra}max_reprojection_error = 5.0\n\n[tape_marks]\n"
+        f"{extra}max_reprojection_error = {max_error:g}\n\n[tape_marks]\n"
         f"x = [{', '.join(f'{v:g}' for v in x)}]\n"
         f"left = [{rows(left)}]\nright = [{rows(right)}]\nwidth = {sv.FLUME_WIDTH}\n"
     )

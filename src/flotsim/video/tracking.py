@@ -172,6 +172,12 @@ def _frame_bounds(start: float, end: float | None, fps: float) -> tuple[int, int
 def _check_frame_size(calibration: Calibration, frame: np.ndarray) -> None:
     """The calibration pixels must lie inside the frame (same resolution as calibrated)."""
     rows, cols = frame.shape[:2]
+    lens = calibration.lens
+    if lens is not None and tuple(lens.image_size) != (cols, rows):
+        raise UserError(
+            f"the calibration's lens was calibrated on {lens.image_size[0]} x "
+            f"{lens.image_size[1]} px images but the video is {cols} x {rows} px"
+        )
     u, v = calibration.pixel[:, 0], calibration.pixel[:, 1]
     outside = (u < -1) | (u > cols) | (v < -1) | (v > rows)
     if outside.any():
