@@ -1,7 +1,8 @@
 """Debris trajectories from laboratory video, and their comparison with simulations.
 
-Perspective calibration (a floor-plane homography fitted to pixel ↔ flume point pairs),
-colour tracking of debris through a video (OpenCV, the optional ``video`` extra), and the
+Perspective calibration (a floor-plane homography fitted to pixel ↔ flume point pairs,
+after the lens's distortion is undone), tracking of many debris bodies through a video by
+colour or by ArUco tag (OpenCV, the optional ``video`` extra), and the
 comparison of a measured trajectory with a simulated body.
 
 Public API (imported lazily, so ``import flotsim.video`` works without OpenCV):
@@ -11,9 +12,11 @@ Public API (imported lazily, so ``import flotsim.video`` works without OpenCV):
   ``reprojection_m``), :class:`CalibrationError`
 - :class:`Target`, :class:`HSVRange`, :func:`preset_target`, :func:`parse_hsv`,
   :data:`COLOUR_PRESETS`
-- :func:`track_video` → :class:`TrackResult`, :func:`fill_gaps`, :func:`write_trajectory`,
-  :func:`read_trajectory`, :func:`interpolated_rows`, :data:`TRAJECTORY_COLUMNS`,
+- :func:`track_video` → :class:`TrackResult` (many bodies per colour, ArUco tags),
+  :func:`fill_gaps`, :func:`write_trajectory`, :func:`read_trajectory`,
+  :func:`split_bodies`, :func:`interpolated_rows`, :data:`TRAJECTORY_COLUMNS`,
   :func:`draw_overlay`
+- :class:`Lens`, :func:`calibrate_lens`, :func:`load_lens` (lens distortion)
 - :func:`compare_trajectory` → :class:`Comparison`, :func:`read_debris`
 """
 
@@ -32,13 +35,17 @@ _EXPORTS = {
     "Target": "detection",
     "parse_hsv": "detection",
     "preset_target": "detection",
-    "TRAJECTORY_COLUMNS": "tracking",
+    "TRAJECTORY_COLUMNS": "trajectory",
     "TrackResult": "tracking",
     "fill_gaps": "tracking",
-    "interpolated_rows": "tracking",
-    "read_trajectory": "tracking",
+    "interpolated_rows": "trajectory",
+    "read_trajectory": "trajectory",
+    "split_bodies": "trajectory",
     "track_video": "tracking",
-    "write_trajectory": "tracking",
+    "write_trajectory": "trajectory",
+    "Lens": "lens",
+    "calibrate_lens": "lens",
+    "load_lens": "lens",
     "draw_overlay": "overlay",
     "Comparison": "compare",
     "compare_trajectory": "compare",

@@ -86,6 +86,10 @@ def _add_track(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--hsv", action="append", default=[], metavar="H1,S1,V1,H2,S2,V2",
                    help="explicit HSV bounds (OpenCV: H 0-179, S,V 0-255; H1 > H2 wraps "
                    "around 0); repeat for several debris")
+    p.add_argument("--markers", default=None, metavar="DICT",
+                   help="also track ArUco tags of this dictionary (aruco = DICT_4X4_50, or "
+                   "an OpenCV name such as DICT_5X5_100): each tag is a body named by its id, "
+                   "its yaw from the tag")
     p.add_argument("--count", action="append", default=[], metavar="N|COLOUR=N",
                    help="number of bodies of each colour (N for all, or COLOUR=N, "
                    "repeatable); default: as many as blobs in the first frame with any")
@@ -190,6 +194,7 @@ def run_track(args: argparse.Namespace) -> int:
         roi=args.roi,
         count=_counts(args.count),
         gate=args.gate,
+        markers=args.markers,
     )
     print(result.calibration.summary())
     first, last = result.frame_range

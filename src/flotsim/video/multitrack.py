@@ -30,8 +30,11 @@ from flotsim.video.calibration import Calibration
 #: a blob whose second moments have a long/short axis ratio below this has no yaw.
 MIN_ELONGATION = 1.3
 #: floor areas (relative to the body's own) accepted as the whole body: smaller is partly
-#: hidden, larger is merged with another body.
+#: hidden, larger is merged with another body.  A small blob's area is uncertain by about
+#: its boundary, ``4 sqrt(n)`` of its ``n`` pixels: the range is widened to
+#: ``1 -/+ AREA_EDGE / sqrt(n)`` when that is wider.
 AREA_RANGE = (0.8, 1.5)
+AREA_EDGE = 2.0
 #: default gate (m): the farthest a blob may lie from a body's prediction (plus 3 sigma).
 DEFAULT_GATE = 0.10
 #: standard deviation of a position measurement (m) and of the bodies' acceleration (m/s²).
@@ -268,7 +271,8 @@ def assign(tracks: list[BodyTrack], blobs: list[Blob], gate: float) -> list[Blob
             if cost[r, c] >= big:
                 continue
             ratio = blobs[c].area / tracks[r].area
-            if AREA_RANGE[0] <= ratio <= AREA_RANGE[1]:
+            slack = AREA_EDGE / math.sqrt(blobs[c].pixels)
+            if min(AREA_RANGE[0], 1 - slack) <= ratio <= max(AREA_RANGE[1], 1 + slack):
                 out[r] = blobs[c]
     for track, blob in zip(tracks, out, strict=True):
         if blob is None:
