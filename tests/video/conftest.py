@@ -139,3 +139,17 @@ def lens_lab(tmp_path_factory) -> LensLab:
         cv2.imwrite(str(boards[-1]), view)
     video = sl.write_video(sl.Renderer(camera), root / "wide.avi", 40)
     return LensLab(camera, boards, video, root, 40)
+
+
+@pytest.fixture(scope="session")
+def tagged(tmp_path_factory) -> tuple[Path, Path, object]:
+    """An MJPG .avi (640 × 480, 50 fps, 40 frames) of four boxes carrying DICT_4X4_50 tags
+    (:data:`~flotsim.video.synthetic_lab.TAGGED`), its calibration and the renderer."""
+    pytest.importorskip("cv2")
+    from flotsim.video import synthetic_lab as sl
+
+    root = tmp_path_factory.mktemp("tagged")
+    renderer = sl.Renderer(sl.TAG_CAMERA, sl.TAGGED, column=False, tags="DICT_4X4_50")
+    video = sl.write_video(renderer, root / "tags.avi", 40)
+    calib = sl.write_calibration(sl.TAG_CAMERA, root / "tags.toml", rng=np.random.default_rng(1))
+    return video, calib, renderer

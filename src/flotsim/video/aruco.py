@@ -3,9 +3,9 @@
 Each body carries a square tag of an OpenCV ArUco dictionary; the tag's id is the body's
 name.  :class:`cv2.aruco.ArucoDetector` finds the tags' four corners in each frame; the
 corners go through the calibration (lens, then homography) to the floor, where the tag's
-centre is the body's position and the direction of its top edge (corner 0 → corner 1, the
-tag's +x) the body's yaw, known over the full circle (no 180° ambiguity) and unwrapped over
-time.
+centre is the body's position and the direction of its +x (its top edge, corner 0 → corner
+1, averaged with the other three edges turned into that direction) the body's yaw, known
+over the full circle (no 180° ambiguity) and unwrapped over time.
 """
 
 from __future__ import annotations
@@ -87,7 +87,11 @@ class MarkerTracker:
             floor = self.calibration.pixel_to_world(quad.reshape(4, 2).astype(float))
             if not np.all(np.isfinite(floor)):
                 continue
-            edge = floor[1] - floor[0]
+            # the tag's +x from its two horizontal edges and, turned by 90°, its two
+            # vertical ones (its rows run clockwise from +x, seen from above)
+            along = floor[1] - floor[0] + floor[2] - floor[3]
+            down = floor[3] - floor[0] + floor[2] - floor[1]
+            edge = along + np.array([-down[1], down[0]])
             found[int(tag)] = (floor.mean(axis=0), float(np.arctan2(edge[1], edge[0])))
         return found
 

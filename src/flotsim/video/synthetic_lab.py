@@ -160,6 +160,15 @@ BODIES = (
 #: the camera of the many-body scene: closer to the bodies than the tests' first camera.
 LAB_CAMERA = Camera(size=(768, 540), focal=560.0, centre=(3.9, 0.5, 1.4),
                     target=(5.4, 0.5, 0.0))
+#: a camera steeply over the flume for tagged bodies, and four tagged boxes (names = ids).
+TAG_CAMERA = Camera(size=(640, 480), focal=520.0, centre=(5.0, 0.5, 1.5),
+                    target=(5.6, 0.5, 0.0))
+TAGGED = (
+    Body("3", "white", (0.075, 0.06), (5.15, 0.30), (0.35, 0.05), 0.2, 1.6),
+    Body("7", "white", (0.075, 0.06), (5.30, 0.70), (0.25, -0.05), 2.8, -1.0),
+    Body("12", "white", (0.075, 0.06), (5.65, 0.45), (0.20, 0.10), -1.4, 0.5),
+    Body("21", "white", (0.075, 0.06), (5.95, 0.75), (-0.10, -0.05), -2.9, 0.0),
+)
 #: the grey column standing on the floor: centre (m), half width across (m), height (m).
 COLUMN = ((5.75, 0.90), 0.08, 0.45)
 
@@ -186,11 +195,17 @@ class Renderer:
         Draw the occluding column.
     margin : int, default 120
         Canvas margin (px) when there is a lens.
+    tags : str, optional
+        An ArUco dictionary (``DICT_4X4_50``): each body then carries the tag whose id is
+        its name, ``tag_side`` m wide, centred, its +x along the body's heading.
+    tag_side : float, default 0.09
+        Side of the tags (m), their black border included.
     """
 
     def __init__(self, camera: Camera, bodies=BODIES, column: bool = True,
-                 margin: int = 120) -> None:
+                 margin: int = 120, tags: str | None = None, tag_side: float = 0.09) -> None:
         self.camera, self.bodies, self.column = camera, tuple(bodies), column
+        self.tags, self.tag_side = tags, tag_side
         self.margin = margin if camera.distortion is not None else 0
         m = self.margin
         self.k = camera.k + np.array([[0, 0, m], [0, 0, m], [0, 0, 0]])
@@ -214,15 +229,39 @@ class Renderer:
         behind = [b for b in self.bodies if b.pose(t)[0] > column_x]
         front = [b for b in self.bodies if b.pose(t)[0] <= column_x]
         for body in behind:
-            sv._fill(img, sv.project(self.h, body.corners(t)), PAINT_BGR[body.paint])
+            self._draw(img, body, t)
         if self.column:
             sv._fill(img, _column_polygon(self.camera, self.k), COLUMN_BGR)
         for body in front:
-            sv._fill(img, sv.project(self.h, body.corners(t)), PAINT_BGR[body.paint])
+            self._draw(img, body, t)
         if self.maps is not None:
             img = cv2.remap(img, *self.maps, cv2.INTER_LINEAR)
         noisy = img.astype(np.int16) + rng.normal(0.0, noise, img.shape).round().astype(np.int16)
         return np.clip(noisy, 0, 255).astype(np.uint8)
+
+    def _draw(self, img: np.ndarray, body: Body, t: float) -> None:
+        """Paint a body (and its tag) on the canvas, in place."""
+        import cv2
+
+        sv._fill(img, sv.project(self.h, body.corners(t)), PAINT_BGR[body.paint])
+        if self.tags is None:
+            return
+        side = 120
+        dictionary = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, self.tags))
+        marker = cv2.aruco.generateImageMarker(dictionary, int(body.name), side)
+        x, y, a = (float(v) for v in body.pose(t))
+        e_u = np.array([math.cos(a), math.sin(a)])  # the tag's +x (its image columns)
+        e_v = np.array([math.sin(a), -math.cos(a)])  # its image rows, seen from above
+        h = 0.5 * self.tag_side
+        floor = np.array([[x, y]]) + h * np.array(
+            [-e_u - e_v, e_u - e_v, e_u + e_v, -e_u + e_v])
+        src = np.array([[0, 0], [side, 0], [side, side], [0, side]], np.float32) - 0.5
+        warp = cv2.getPerspectiveTransform(src, sv.project(self.h, floor).astype(np.float32))
+        size = (img.shape[1], img.shape[0])
+        ink = cv2.warpPerspective(np.full((side, side), 255, np.uint8), warp, size)
+        tag = cv2.warpPerspective(cv2.cvtColor(marker, cv2.COLOR_GRAY2BGR), warp, size)
+        alpha = ink.astype(np.float32)[..., None] / 255.0
+        img[:] = (img * (1 - alpha) + tag * alpha).astype(np.uint8)
 
     def visible(self, body: Body, t: float) -> float:
         """Fraction of the body's image area that the column does not hide at time t (s)."""
