@@ -131,11 +131,16 @@ def _add_compare(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--tracked", default=None, metavar="NAME",
                    help="tracked body of TRAJ.csv to compare (needed when it holds several "
                    "and none is named like --body)")
+    p.add_argument("--all", dest="all_bodies", action="store_true",
+                   help="compare every tracked body, each with the simulated body of its "
+                   "name or else of the nearest start; prints per-body errors and the set's "
+                   "longitudinal displacement and spreading angle (median, quartiles)")
     p.add_argument("--time-offset", type=float, default=0.0, metavar="S",
                    help="video time of the gate opening (simulation t = 0), subtracted from "
                    "the measured times (default 0)")
     p.add_argument("--out", default=None, metavar="DIR",
-                   help="directory for compare_<body>.png (default RUN_DIR)")
+                   help="directory for compare_<body>.png or compare_all.png (default "
+                   "RUN_DIR)")
     p.add_argument("--include-interpolated", action="store_true",
                    help="also compare the gap-filled (interpolated) measured frames")
     p.set_defaults(func=run_compare)
@@ -214,7 +219,20 @@ def run_track(args: argparse.Namespace) -> int:
 
 def run_compare(args: argparse.Namespace) -> int:
     """``flotsim compare``: print the error table and write the figure."""
+    from flotsim.errors import UserError
     from flotsim.video.compare import compare_trajectory
+
+    if args.all_bodies:
+        from flotsim.video.spreading import compare_all
+
+        if args.body is not None or args.tracked is not None:
+            raise UserError("--all compares every body: leave out --body and --tracked")
+        result = compare_all(args.trajectory, args.run_dir, time_offset=args.time_offset,
+                             out_dir=None if args.out is None else Path(args.out),
+                             include_interpolated=args.include_interpolated)
+        print(result.table())
+        print(f"plot: {result.plot}")
+        return 0
 
     result = compare_trajectory(
         args.trajectory,
