@@ -119,9 +119,9 @@ def draw_path(image: np.ndarray, trajectory: pd.DataFrame, colour: tuple[int, in
 
 
 def draw_yaw(image: np.ndarray, calibration: Calibration, trajectory: pd.DataFrame,
-             colour: tuple[int, int, int], every: int = 10, length: float = 0.12) -> None:
+             colour: tuple[int, int, int], every: int = 20, length: float = 0.12) -> None:
     """Draw the body's long axis (a bar ``length`` m long on the floor, centred on the body)
-    every ``every`` detected frames and at the last one, in place.
+    every ``every`` detected frames (thin) and at the last one (thick), in place.
 
     Parameters
     ----------
@@ -131,7 +131,7 @@ def draw_yaw(image: np.ndarray, calibration: Calibration, trajectory: pd.DataFra
         Columns ``x, y, yaw`` (m, m, degrees) and ``detected``.
     colour : tuple of int
         (B, G, R).
-    every : int, default 10
+    every : int, default 20
         Spacing of the bars (detected frames).
     length : float, default 0.12
         Length of a bar on the floor (m).
@@ -148,10 +148,10 @@ def draw_yaw(image: np.ndarray, calibration: Calibration, trajectory: pd.DataFra
     half = 0.5 * length * np.column_stack([np.cos(a), np.sin(a)])
     ends = calibration.world_to_pixel(np.concatenate([xy - half, xy + half]))
     n = len(xy)
-    for p, q in zip(ends[:n], ends[n:], strict=True):
+    for k, (p, q) in enumerate(zip(ends[:n], ends[n:], strict=True)):
         if np.all(np.isfinite(p)) and np.all(np.isfinite(q)):
             cv2.line(image, tuple(int(round(c)) for c in p), tuple(int(round(c)) for c in q),
-                     colour, 2, cv2.LINE_AA)
+                     colour, 3 if k == n - 1 else 1, cv2.LINE_AA)
 
 
 def with_pixels(calibration: Calibration, trajectory: pd.DataFrame) -> pd.DataFrame:
@@ -180,7 +180,7 @@ def draw_overlay(
     calibration : Calibration
     paths : list of (Target, DataFrame)
         Each body (a target named like it) with its trajectory (``x, y``, m; ``yaw``,
-        degrees, drawn as a bar every 10 detected frames).
+        degrees, drawn as a bar every 20 detected frames).
 
     Returns
     -------
