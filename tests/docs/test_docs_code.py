@@ -91,6 +91,12 @@ def check_toml(text: str, where: str) -> str:
 
         _calibration_from_dict(data)
         return "calibration"
+    if "camera_matrix" in data:
+        pytest.importorskip("cv2")
+        from flotsim.video.lens import lens_from_dict
+
+        lens_from_dict(data)
+        return "lens"
     if "ensemble" in data:
         from flotsim.ensemble.spec import EnsembleSection
 
