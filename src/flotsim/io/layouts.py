@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 __all__ = ["Column", "CSV_OUTPUTS", "DEBRIS_COLUMNS", "GAUGE_COLUMNS", "IMPACT_COLUMNS",
            "SUMMARY_KEYS", "STRUCTURE_COLUMNS", "STRUCTURE_DEBRIS_COLUMNS", "TRACK_COLUMNS",
+           "FRONT_COLUMNS",
            "header", "output_reference_markdown"]
 
 
@@ -92,6 +93,14 @@ TRACK_COLUMNS = (
                          "without a position"),
 )
 
+#: ``flotsim track-front``'s bore front
+FRONT_COLUMNS = (
+    Column("time", "s", "frame index / fps, counted from the first frame of the video"),
+    Column("x_front", "m", "the wet/dry front along the flume: where the wet share of the "
+                           "floor falls through one half (empty: all dry, or wet to the end "
+                           "of the view)"),
+)
+
 #: the top-level keys of ``summary.json`` (nested tables are described in their meaning)
 SUMMARY_KEYS = (
     Column("case", "", "the case's name"),
@@ -152,6 +161,7 @@ CSV_OUTPUTS: tuple[tuple[str, str, Sequence[Column]], ...] = (
     ("impacts.csv", "cases with debris; one row per contact event of a body with a wall "
      "or a structure", IMPACT_COLUMNS),
     ("TRAJ.csv", "written by `flotsim track`; one row per body and video frame", TRACK_COLUMNS),
+    ("front.csv", "written by `flotsim track-front`; one row per video frame", FRONT_COLUMNS),
 )
 
 

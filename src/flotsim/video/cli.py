@@ -9,6 +9,7 @@ from flotsim.cli import registrar
 
 _TRACK_HELP = "track coloured debris in a laboratory video into a trajectory CSV"
 _COMPARE_HELP = "compare a measured trajectory with a simulated body"
+_FRONT_HELP = "find the bore's wet/dry front along the flume in a laboratory video"
 _LENS_HELP = "calibrate a camera's lens distortion from photos of a checkerboard"
 
 
@@ -18,6 +19,56 @@ def add_video_verbs(sub: argparse._SubParsersAction) -> None:
     _add_track(sub)
     _add_compare(sub)
     _add_calibrate_lens(sub)
+    _add_track_front(sub)
+
+
+def _add_track_front(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "track-front", help=_FRONT_HELP,
+        description=_FRONT_HELP + ": a floor pixel is wet where its colour differs from the "
+        "dry bed (the first frames) by more than --threshold; the front is where the wet "
+        "share of the floor falls through one half along the flume. Writes front.csv "
+        "(time,x_front), which flotsim compare FRONT.csv RUN_DIR compares with the "
+        "simulated front (fields.nc).",
+    )
+    p.add_argument("video", metavar="VIDEO", help="video file or image-sequence pattern")
+    p.add_argument("--calibration", required=True, metavar="CALIB.toml",
+                   help="calibration file (with its lens, if any)")
+    p.add_argument("--out", required=True, metavar="FRONT.csv", help="front file to write")
+    p.add_argument("--start", type=float, default=0.0, metavar="S",
+                   help="first time to track (s, default 0)")
+    p.add_argument("--end", type=float, default=None, metavar="E",
+                   help="last time to track (s, default: end of the video)")
+    p.add_argument("--fps", type=float, default=None, metavar="F",
+                   help="frame rate (default: the video container's)")
+    p.add_argument("--dry-frames", type=int, default=5, metavar="N",
+                   help="frames from --start averaged as the dry bed (default 5)")
+    p.add_argument("--threshold", type=float, default=40.0, metavar="T",
+                   help="colour difference from the dry bed (0-255) that is wet (default 40)")
+    p.add_argument("--bin", type=float, default=0.01, metavar="M",
+                   help="bin length along the flume, m (default 0.01)")
+    p.set_defaults(func=run_track_front)
+
+
+def run_track_front(args: argparse.Namespace) -> int:
+    """``flotsim track-front``: the front in every frame, written to front.csv."""
+    from flotsim.video._cv import require_cv2
+
+    require_cv2()
+    from flotsim.video.front import track_front, write_front
+
+    result = track_front(args.video, args.calibration, start=args.start, end=args.end,
+                         fps=args.fps, dry_frames=args.dry_frames, threshold=args.threshold,
+                         bin_size=args.bin)
+    table = result.table
+    found = table["x_front"].notna()
+    print(f"front found in {int(found.sum())} of {len(table)} frames"
+          + (f", from x = {table.loc[found, 'x_front'].iloc[0]:.3f} m at t = "
+             f"{table.loc[found, 'time'].iloc[0]:.3f} s to x = "
+             f"{table.loc[found, 'x_front'].iloc[-1]:.3f} m at t = "
+             f"{table.loc[found, 'time'].iloc[-1]:.3f} s" if found.any() else ""))
+    print(f"front: {write_front(table, args.out)}")
+    return 0
 
 
 def _add_calibrate_lens(sub: argparse._SubParsersAction) -> None:
@@ -221,7 +272,10 @@ def run_compare(args: argparse.Namespace) -> int:
     """``flotsim compare``: print the error table and write the figure."""
     from flotsim.errors import UserError
     from flotsim.video.compare import compare_trajectory
+    from flotsim.video.front import is_front_file
 
+    if is_front_file(args.trajectory):
+        return _compare_front(args)
     if args.all_bodies:
         from flotsim.video.spreading import compare_all
 
@@ -245,4 +299,19 @@ def run_compare(args: argparse.Namespace) -> int:
     )
     print(result.table())
     print(f"plot: {result.plot}")
+    return 0
+
+
+def _compare_front(args: argparse.Namespace) -> int:
+    """``flotsim compare FRONT.csv RUN_DIR``: the bore front against the simulated one."""
+    import numpy as np
+
+    from flotsim.video.front import compare_front
+
+    t, meas, sim = compare_front(args.trajectory, args.run_dir, time_offset=args.time_offset)
+    err = meas - sim
+    print(f"front: {len(t)} measured points, t = {t[0]:.3f} to {t[-1]:.3f} s (time offset "
+          f"{args.time_offset:g} s)")
+    print(f"RMS error {np.sqrt(np.mean(err**2)):.4f} m, final error {err[-1]:+.4f} m, max "
+          f"{np.abs(err).max():.4f} m")
     return 0

@@ -24,6 +24,7 @@ from flotsim.video import synthetic as sv
 PAINT_BGR = {"red": (30, 30, 200), "green": (40, 170, 40), "wood": (60, 120, 190),
              "white": (235, 235, 235)}
 COLUMN_BGR = (120, 120, 125)
+WATER_BGR = (170, 110, 40)
 #: a lens with strong barrel distortion (k1, k2, p1, p2, k3), for a 512-px-wide image.
 BARREL = (-0.28, 0.09, 0.0015, -0.001, 0.0)
 
@@ -200,12 +201,16 @@ class Renderer:
         its name, ``tag_side`` m wide, centred, its +x along the body's heading.
     tag_side : float, default 0.09
         Side of the tags (m), their black border included.
+    front : callable, optional
+        ``x_front(t)`` (m): the floor upstream of it is under water (a bluish tint, drawn
+        under the bodies).
     """
 
     def __init__(self, camera: Camera, bodies=BODIES, column: bool = True,
-                 margin: int = 120, tags: str | None = None, tag_side: float = 0.09) -> None:
+                 margin: int = 120, tags: str | None = None, tag_side: float = 0.09,
+                 front=None) -> None:
         self.camera, self.bodies, self.column = camera, tuple(bodies), column
-        self.tags, self.tag_side = tags, tag_side
+        self.tags, self.tag_side, self.front = tags, tag_side, front
         self.margin = margin if camera.distortion is not None else 0
         m = self.margin
         self.k = camera.k + np.array([[0, 0, m], [0, 0, m], [0, 0, 0]])
@@ -213,6 +218,14 @@ class Renderer:
         self.base = sv.ray_cast_flume(self.k, camera.rotation, np.asarray(camera.centre),
                                       (w + 2 * m, h + 2 * m))
         self.h = camera.homography(self.k)
+        ww, hh = w + 2 * m, h + 2 * m
+        vv, uu = np.mgrid[0:hh, 0:ww].astype(float)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            floor = sv.project(np.linalg.inv(self.h), np.stack([uu, vv], -1))
+            # the floor the camera sees lies downstream of it (beyond the horizon: upstream)
+            seen = ((floor[..., 0] > camera.centre[0]) & (floor[..., 1] >= 0)
+                    & (floor[..., 1] <= sv.FLUME_WIDTH))
+        self.floor_x = np.where(seen, floor[..., 0], np.inf)
         self.maps = None
         lens = camera.lens()
         if lens is not None:
@@ -225,6 +238,10 @@ class Renderer:
         import cv2
 
         img = self.base.copy()
+        if self.front is not None:
+            water = self.floor_x < self.front(t)
+            tint = (0.55 * img[water] + 0.45 * np.array(WATER_BGR)).astype(np.uint8)
+            img[water] = tint
         column_x = COLUMN[0][0]
         behind = [b for b in self.bodies if b.pose(t)[0] > column_x]
         front = [b for b in self.bodies if b.pose(t)[0] <= column_x]
