@@ -131,3 +131,25 @@ def test_yaw_is_unwrapped_past_90_degrees():
 def test_assign_respects_the_gate():
     track = BodyTrack(_blob(0.0, 0.0), 0.02)
     assert assign([track], [_blob(0.5, 0.0)], gate=0.1) == [None]
+
+
+def test_a_body_entering_the_view_is_picked_up():
+    """Automatic counting: a blob that appears away from every body becomes one after
+    BIRTH_FRAMES frames, its history kept from its first frame; names follow first x."""
+    tracker = ColourTracker("red", None, 0.02)
+    for k in range(30):
+        blobs = [_blob(2.0 + 0.01 * k, 0.5)]
+        if k >= 10:
+            blobs.append(_blob(1.0 + 0.01 * k, 0.2))
+        if k == 20:
+            blobs.append(_blob(3.0, 0.9))  # one frame of noise: never a body
+        tracker.step(blobs)
+    bodies = tracker.bodies()
+    assert list(bodies) == ["red-1", "red-2"]
+    xy_new, _ = bodies["red-1"]  # first seen at x = 1.1 m, upstream of the other
+    assert np.isnan(xy_new[:10]).all() and np.isfinite(xy_new[10:]).all()
+    assert np.isfinite(bodies["red-2"][0]).all()
+    with_count = ColourTracker("red", 1, 0.02)
+    for k in range(30):
+        with_count.step([_blob(2.0 + 0.01 * k, 0.5)] + ([_blob(1.0, 0.2)] if k > 5 else []))
+    assert list(with_count.bodies()) == ["red"]

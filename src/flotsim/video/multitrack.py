@@ -37,6 +37,8 @@ AREA_RANGE = (0.8, 1.5)
 AREA_EDGE = 2.0
 #: default gate (m): the farthest a blob may lie from a body's prediction (plus 3 sigma).
 DEFAULT_GATE = 0.10
+#: frames a new blob (automatic counting) must be followed before it is a body.
+BIRTH_FRAMES = 5
 #: standard deviation of a position measurement (m) and of the bodies' acceleration (m/s²).
 MEASUREMENT_SIGMA = 0.004
 ACCELERATION_SIGMA = 3.0
@@ -134,9 +136,11 @@ def measure_blobs(mask: np.ndarray, floor: FloorMap, min_area: int) -> list[Blob
     Returns
     -------
     list of Blob
-        Largest first.
+        Largest first.  Blobs that touch the edge of the frame are left out: the body is
+        partly outside the view, its centroid would be off.
     """
     cv2 = require_cv2()
+    rows, cols = mask.shape
     # outer contours (much faster than connectedComponentsWithStats on a large frame), each
     # filled in its bounding box and intersected with the mask: the blob's pixels, holes out
     contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
@@ -144,6 +148,8 @@ def measure_blobs(mask: np.ndarray, floor: FloorMap, min_area: int) -> list[Blob
     for contour in contours:
         left, top, width, height = cv2.boundingRect(contour)
         if width * height < max(min_area, 1):
+            continue
+        if left == 0 or top == 0 or left + width == cols or top + height == rows:
             continue
         crop = np.zeros((height, width), np.uint8)
         cv2.drawContours(crop, [contour - np.array([left, top], np.int32)], -1, 255, -1)
@@ -308,7 +314,7 @@ class ColourTracker:
     name : str
         The target's name (``red``): the bodies are ``red`` or ``red-1 .. red-n``.
     count : int or None
-        Number of bodies; None: as many as blobs in the first frame where there are any.
+        Number of bodies; None: automatic (see Notes).
     dt : float
         Time between frames (s).
     gate : float, default :data:`DEFAULT_GATE`
@@ -316,9 +322,13 @@ class ColourTracker:
 
     Notes
     -----
-    The bodies start in the first frame that holds at least ``count`` blobs (the largest
-    ones); frames before it read undetected.  Bodies that enter the view later are not
-    picked up.
+    With ``count``, the bodies start in the first frame that holds at least ``count``
+    blobs (the largest ones); frames before it read undetected, and no other body is
+    picked up.  Automatic: the blobs of the first frame that has any start a body each, and
+    a blob that appears later, away from every body's gate, becomes a new body once it has
+    been followed for :data:`BIRTH_FRAMES` frames (from its first frame on): bodies that
+    enter the view.  Names are given at the end, by the position along the flume where each
+    body was first seen.
     """
 
     def __init__(self, name: str, count: int | None, dt: float,
@@ -326,36 +336,67 @@ class ColourTracker:
         check_count(count)
         self.name, self.count, self.dt, self.gate = name, count, dt, gate
         self.tracks: list[BodyTrack] | None = None
-        self.before = 0  # frames before the bodies started
+        self.pending: list[BodyTrack] = []
+        self.frame = 0
         self.most_blobs = 0
-        self.xy: list[np.ndarray] = []  # per frame, (n, 2) m, NaN = not detected
-        self.yaw: list[np.ndarray] = []  # per frame, (n,) rad
+
+    def _start(self, blob: Blob) -> BodyTrack:
+        track = BodyTrack(blob, self.dt)
+        track.history = {self.frame: (float(blob.xy[0]), float(blob.xy[1]), blob.orientation)}
+        track.hits = 1
+        return track
 
     def step(self, blobs: list[Blob]) -> None:
         """Take one frame's blobs of this colour (largest first)."""
         self.most_blobs = max(self.most_blobs, len(blobs))
         if self.tracks is None:
             start = initial_bodies(blobs, self.count)
-            if start is None:
-                self.before += 1
-                return
-            self.tracks = [BodyTrack(b, self.dt) for b in start]
-            self.xy.append(np.array([b.xy for b in start]))
-            self.yaw.append(np.array([b.orientation for b in start]))
+            if start is not None:
+                self.tracks = [self._start(b) for b in start]
+            self.frame += 1
             return
         matched = assign(self.tracks, blobs, self.gate)
-        xy = np.full((len(self.tracks), 2), np.nan)
-        yaw = np.full(len(self.tracks), np.nan)
-        for i, (track, blob) in enumerate(zip(self.tracks, matched, strict=True)):
+        for track, blob in zip(self.tracks, matched, strict=True):
             if blob is not None:
-                yaw[i] = track.update(blob)
-                xy[i] = blob.xy
-        self.xy.append(xy)
-        self.yaw.append(yaw)
+                yaw = track.update(blob)
+                track.history[self.frame] = (float(blob.xy[0]), float(blob.xy[1]), yaw)
+        if self.count is None:
+            self._births(blobs, matched)
+        self.frame += 1
+
+    def _births(self, blobs: list[Blob], matched: list[Blob | None]) -> None:
+        """Follow the blobs no body claims; promote those seen :data:`BIRTH_FRAMES` times."""
+        used = {id(b) for b in matched if b is not None}
+        near = []
+        for blob in blobs:
+            if id(blob) in used:
+                continue
+            close = False
+            for track in self.tracks:
+                pos = track.kf.statePost[:2, 0].astype(float)
+                if np.hypot(*(pos - blob.xy)) <= 2.0 * self.gate:
+                    close = True
+                    break
+            if not close:
+                near.append(blob)
+        if self.pending:
+            found = assign(self.pending, near, self.gate)
+            taken = {id(b) for b in found if b is not None}
+            alive = []
+            for track, blob in zip(self.pending, found, strict=True):
+                if blob is None:
+                    continue
+                yaw = track.update(blob)
+                track.history[self.frame] = (float(blob.xy[0]), float(blob.xy[1]), yaw)
+                track.hits += 1
+                (self.tracks if track.hits >= BIRTH_FRAMES else alive).append(track)
+            self.pending = alive
+            near = [b for b in near if id(b) not in taken]
+        self.pending += [self._start(b) for b in near]
 
     def bodies(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Body name → (positions (frames, 2) in m, yaw (frames,) in rad), NaN where not
-        detected.
+        detected; named by where each body was first seen along the flume.
 
         Raises
         ------
@@ -370,8 +411,18 @@ class ColourTracker:
                 f"--count {self.count} is larger than the {self.name} bodies found: at most "
                 f"{self.most_blobs} in any frame"
             )
-        n = len(self.tracks)
-        xy = np.concatenate([np.full((self.before, n, 2), np.nan), np.array(self.xy)])
-        yaw = np.concatenate([np.full((self.before, n), np.nan), np.array(self.yaw)])
-        names = body_names(self.name, n)
-        return {name: (xy[:, i], yaw[:, i]) for i, name in enumerate(names)}
+        def start(track):
+            first = min(track.history)
+            x, y, _ = track.history[first]
+            return (x, y)
+
+        ordered = sorted(self.tracks, key=start)
+        out = {}
+        for name, track in zip(body_names(self.name, len(ordered)), ordered, strict=True):
+            xy = np.full((self.frame, 2), np.nan)
+            yaw = np.full(self.frame, np.nan)
+            for k, (x, y, a) in track.history.items():
+                xy[k] = (x, y)
+                yaw[k] = a
+            out[name] = (xy, yaw)
+        return out
