@@ -524,6 +524,10 @@ def load_calibration(path: str | Path) -> Calibration:
         raise UserError(f"calibration file {path}: TOML syntax error: {exc}") from exc
     except (OSError, UnicodeDecodeError) as exc:
         raise UserError(f"cannot read calibration file {path}: {exc}") from exc
+    if "cameras" in data:
+        n = len(data["cameras"]) if isinstance(data["cameras"], list) else 1
+        raise UserError(f"calibration file {path} holds {n} [[cameras]]: track them with one "
+                        "video per camera (flotsim track A.avi B.avi --calibration ...)")
     try:
         return _calibration_from_dict(data, path.parent)
     except UserError as exc:

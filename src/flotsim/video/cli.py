@@ -124,10 +124,15 @@ def _add_track(sub: argparse._SubParsersAction) -> None:
         "detected,camera (time = frame / fps in s, x and y on the flume floor in m, yaw of "
         "the long axis in degrees, detected 0/1, the camera's name).",
     )
-    p.add_argument("video", metavar="VIDEO",
-                   help="video file, or an image-sequence pattern such as img_%%04d.png")
+    p.add_argument("video", metavar="VIDEO", nargs="+",
+                   help="video file, or an image-sequence pattern such as img_%%04d.png; one "
+                   "per camera for a calibration of several [[cameras]]")
     p.add_argument("--calibration", required=True, metavar="CALIB.toml",
-                   help="perspective calibration file ([[points]] and/or [tape_marks])")
+                   help="perspective calibration file ([[points]] and/or [tape_marks], or "
+                   "one [[cameras]] table per camera)")
+    p.add_argument("--merge-gate", type=float, default=0.05, metavar="M",
+                   help="several cameras: largest median distance between two cameras' "
+                   "tracks of one body, m (default 0.05)")
     p.add_argument("--out", required=True, metavar="TRAJ.csv",
                    help="trajectory CSV to write (every body, one row per body and frame); "
                    "the overlay goes to TRAJ_overlay.png")
@@ -232,13 +237,16 @@ def run_track(args: argparse.Namespace) -> int:
     from flotsim.video._cv import require_cv2
 
     require_cv2()  # first, so that a missing OpenCV is reported before anything else
+    from flotsim.errors import UserError
+    from flotsim.video.cameras import read_cameras, track_cameras
     from flotsim.video.overlay import draw_overlay, save_image
     from flotsim.video.tracking import overlay_path, track_video, write_trajectory
 
-    result = track_video(
-        args.video,
-        args.calibration,
-        _targets(args),
+    cameras = read_cameras(args.calibration)
+    if cameras is None and len(args.video) > 1:
+        raise UserError(f"{len(args.video)} videos need a calibration file with one "
+                        "[[cameras]] table per camera")
+    options = dict(
         start=args.start,
         end=args.end,
         fps=args.fps,
@@ -252,6 +260,11 @@ def run_track(args: argparse.Namespace) -> int:
         gate=args.gate,
         markers=args.markers,
     )
+    if cameras is not None:
+        result = track_cameras(args.video, cameras, _targets(args),
+                               merge_gate=args.merge_gate, **options)
+    else:
+        result = track_video(args.video[0], args.calibration, _targets(args), **options)
     print(result.calibration.summary())
     first, last = result.frame_range
     print(f"tracked frames {first} to {last} at {result.fps:g} fps "

@@ -170,6 +170,15 @@ TAGGED = (
     Body("12", "white", (0.075, 0.06), (5.65, 0.45), (0.20, 0.10), -1.4, 0.5),
     Body("21", "white", (0.075, 0.06), (5.95, 0.75), (-0.10, -0.05), -2.9, 0.0),
 )
+#: a second camera 1.4 m downstream of LAB_CAMERA (their views overlap from x = 5.9 m), and
+#: three bodies that drift from the first view into the second.
+DOWNSTREAM_CAMERA = Camera(size=(768, 540), focal=560.0, centre=(5.3, 0.5, 1.4),
+                           target=(6.8, 0.5, 0.0))
+TRAVELLERS = (
+    Body("red-1", "red", LOG, (4.75, 0.30), (1.00, 0.05), 0.05, 0.1),
+    Body("red-2", "red", LOG, (5.00, 0.68), (0.85, -0.05), -0.06, -0.1),
+    Body("green", "green", BOX, (4.85, 0.50), (1.10, 0.0), 0.3, 0.3),
+)
 #: the grey column standing on the floor: centre (m), half width across (m), height (m).
 COLUMN = ((5.75, 0.90), 0.08, 0.45)
 
@@ -297,41 +306,61 @@ class Renderer:
 
 
 def write_video(renderer: Renderer, path: Path, n_frames: int, fps: float = sv.FPS,
-                seed: int = 7) -> Path:
-    """Render ``n_frames`` frames into an MJPG video."""
+                seed: int = 7, t0: float = 0.0) -> Path:
+    """Render ``n_frames`` frames into an MJPG video, frame k at scene time ``t0 + k / fps``
+    (s)."""
     import cv2
 
     rng = np.random.default_rng(seed)
     writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), fps,
                              renderer.camera.size)
     for i in range(n_frames):
-        writer.write(renderer.frame(i / fps, rng))
+        writer.write(renderer.frame(t0 + i / fps, rng))
     writer.release()
     return path
+
+
+def tape_marks(camera: Camera, rng: np.random.Generator, sigma: float = 0.3):
+    """The tape marks every 0.5 m that the camera sees: x (m), and their left and right
+    pixels in its (distorted) image, clicked with ``sigma`` px of noise."""
+    w, h = camera.size
+    x = np.arange(3.0, 12.01, 0.5)
+    left = camera.to_pixel(np.column_stack([x, 0 * x]))
+    right = camera.to_pixel(np.column_stack([x, 0 * x + sv.FLUME_WIDTH]))
+    seen = np.all((left >= 5) & (left <= [w - 5, h - 5]) & (right >= 5)
+                  & (right <= [w - 5, h - 5]), axis=1)
+    x, left, right = x[seen], left[seen], right[seen]
+    return (x, left + rng.normal(0, sigma, left.shape), right + rng.normal(0, sigma, right.shape))
+
+
+def _tape_table(x, left, right, table: str) -> str:
+    def rows(a):
+        return ", ".join(f"[{u:.2f}, {v:.2f}]" for u, v in a)
+
+    return (f"[{table}]\nx = [{', '.join(f'{v:g}' for v in x)}]\n"
+            f"left = [{rows(left)}]\nright = [{rows(right)}]\nwidth = {sv.FLUME_WIDTH}\n")
 
 
 def write_calibration(camera: Camera, path: Path, *, rng: np.random.Generator,
                       sigma: float = 0.3, extra: str = "", max_error: float = 5.0) -> Path:
     """A tape-mark calibration file of the camera: the marks every 0.5 m that it sees,
     clicked in its (distorted) image with ``sigma`` px of noise."""
-    w, h = camera.size
-    x = np.arange(3.0, 9.01, 0.5)
-    left = camera.to_pixel(np.column_stack([x, 0 * x]))
-    right = camera.to_pixel(np.column_stack([x, 0 * x + sv.FLUME_WIDTH]))
-    seen = np.all((left >= 5) & (left <= [w - 5, h - 5]) & (right >= 5)
-                  & (right <= [w - 5, h - 5]), axis=1)
-    x, left, right = x[seen], left[seen], right[seen]
-    left = left + rng.normal(0, sigma, left.shape)
-    right = right + rng.normal(0, sigma, right.shape)
+    marks = tape_marks(camera, rng, sigma)
+    path.write_text(f"{extra}max_reprojection_error = {max_error:g}\n\n"
+                    + _tape_table(*marks, "tape_marks"))
+    return path
 
-    def rows(a):
-        return ", ".join(f"[{u:.2f}, {v:.2f}]" for u, v in a)
 
-    path.write_text(
-        f"{extra}max_reprojection_error = {max_error:g}\n\n[tape_marks]\n"
-        f"x = [{', '.join(f'{v:g}' for v in x)}]\n"
-        f"left = [{rows(left)}]\nright = [{rows(right)}]\nwidth = {sv.FLUME_WIDTH}\n"
-    )
+def write_cameras(path: Path, cameras: list[tuple[str, Camera, float]], *,
+                  rng: np.random.Generator, sigma: float = 0.3) -> Path:
+    """A calibration file of several cameras: ``(name, camera, time_offset)`` each, one
+    ``[[cameras]]`` table with its tape marks."""
+    text = ""
+    for name, camera, offset in cameras:
+        marks = tape_marks(camera, rng, sigma)
+        text += (f'[[cameras]]\nname = "{name}"\ntime_offset = {offset:g}\n'
+                 + _tape_table(*marks, "cameras.tape_marks") + "\n")
+    path.write_text(text)
     return path
 
 
