@@ -91,6 +91,12 @@ def check_toml(text: str, where: str) -> str:
 
         _calibration_from_dict(data)
         return "calibration"
+    if "cameras" in data:
+        pytest.importorskip("cv2")
+        from flotsim.video.cameras import _cameras_from_dict
+
+        _cameras_from_dict(data, None)
+        return "cameras"
     if "camera_matrix" in data:
         pytest.importorskip("cv2")
         from flotsim.video.lens import lens_from_dict

@@ -83,7 +83,9 @@ def read_cameras(path: str | Path) -> list[CameraSetup] | None:
         raise type(exc)(f"calibration file {path}: {exc}", key=exc.key) from None
 
 
-def _cameras_from_dict(data: dict, base: Path) -> list[CameraSetup]:
+def _cameras_from_dict(data: dict, base: Path | None) -> list[CameraSetup]:
+    """The cameras of a parsed file (``base``: the folder lens files are relative to; None:
+    lens files are not read, as for :func:`~flotsim.video.calibration._calibration_from_dict`)."""
     extra = sorted(set(data) - {"cameras"})
     if extra:
         raise UserError(f"a file of [[cameras]] holds nothing else at the top level, got "
