@@ -153,3 +153,12 @@ def test_a_body_entering_the_view_is_picked_up():
     for k in range(30):
         with_count.step([_blob(2.0 + 0.01 * k, 0.5)] + ([_blob(1.0, 0.2)] if k > 5 else []))
     assert list(with_count.bodies()) == ["red"]
+
+
+def test_calibration_that_misses_the_tracked_area(lab, run_cli, tmp_path):
+    calib = tmp_path / "elsewhere.toml"
+    calib.write_text("x_range = [20.0, 30.0]\n" + lab.calibration.read_text())
+    code, _, err = run_cli("track", lab.video, "--calibration", calib, "--out",
+                           tmp_path / "t.csv", "--colour", "red")
+    assert code == 2 and err.startswith("error: ") and err.count("\n") == 1, err
+    assert "sees none of the flume floor" in err and "does not overlap" in err

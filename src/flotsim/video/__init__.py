@@ -17,7 +17,10 @@ Public API (imported lazily, so ``import flotsim.video`` works without OpenCV):
   :func:`split_bodies`, :func:`interpolated_rows`, :data:`TRAJECTORY_COLUMNS`,
   :func:`draw_overlay`
 - :class:`Lens`, :func:`calibrate_lens`, :func:`load_lens` (lens distortion)
-- :func:`compare_trajectory` → :class:`Comparison`, :func:`read_debris`
+- :func:`compare_trajectory` → :class:`Comparison`, :func:`read_debris`,
+  :func:`compare_all` (every body and the set's spreading)
+- :func:`read_cameras`, :func:`track_cameras` (several cameras merged),
+  :func:`track_front` (the bore front)
 """
 
 from __future__ import annotations
@@ -47,6 +50,10 @@ _EXPORTS = {
     "calibrate_lens": "lens",
     "load_lens": "lens",
     "draw_overlay": "overlay",
+    "compare_all": "spreading",
+    "track_cameras": "cameras",
+    "read_cameras": "cameras",
+    "track_front": "front",
     "Comparison": "compare",
     "compare_trajectory": "compare",
     "read_debris": "compare",

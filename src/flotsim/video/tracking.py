@@ -313,6 +313,12 @@ def track_video(
             if floor is None:
                 _check_frame_size(calibration, frame)
                 floor = FloorMap(calibration, frame.shape[:2])
+                if roi and not floor.roi.any():
+                    raise UserError(
+                        f"camera '{calibration.camera}' sees none of the flume floor between "
+                        "the walls and inside the calibration's x_range: the calibration "
+                        "does not overlap the tracked area"
+                    )
                 mask_roi = floor.roi if roi else None
                 backdrop = frame.copy()
             indices.append(index)
