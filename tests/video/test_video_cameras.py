@@ -72,6 +72,19 @@ def test_one_merged_track_per_body(two_cameras, run_cli, tmp_path):
         assert cams.get("up+down", 0) >= 10 and cams.get("up", 0) and cams.get("down", 0)
 
 
+def test_window_on_the_common_clock(two_cameras, run_cli, tmp_path):
+    up, down, calib, _ = two_cameras
+    out = tmp_path / "window.csv"
+    code, _, err = run_cli("track", up, down, "--calibration", calib, "--out", out,
+                           "--colour", "green", "--start", "0.5", "--end", "1.0",
+                           "--no-overlay")
+    assert code == 0, err
+    df = read_trajectory(out)
+    assert df["time"].min() == pytest.approx(0.5, abs=0.011)
+    assert df["time"].max() == pytest.approx(1.0, abs=0.011)
+    assert (df["detected"] == 1).all()
+
+
 def test_camera_calibration_errors(two_cameras, run_cli, tmp_path):
     up, down, calib, root = two_cameras
     out = tmp_path / "t.csv"

@@ -222,7 +222,8 @@ def track_cameras(
     merge_gate : float, default 0.05
         Largest median distance (m) between two cameras' tracks of one body.
     **options
-        Passed to :func:`~flotsim.video.tracking.track_video` (``count``, ``markers``, ...).
+        Passed to :func:`~flotsim.video.tracking.track_video` (``count``, ``markers``, ...);
+        ``start`` and ``end`` are times on the common clock, shifted into each video's.
 
     Returns
     -------
@@ -235,8 +236,16 @@ def track_cameras(
                         f"({', '.join(c.name for c in cameras)}) but {len(videos)} video(s) "
                         "were given: give one video per camera, in the same order")
     check_overlap({c.name: _view(c, v) for c, v in zip(cameras, videos, strict=True)})
-    results = [track_video(v, c.calibration, targets, max_gap=0, **options)
-               for c, v in zip(cameras, videos, strict=True)]
+    start, end = options.pop("start", None), options.pop("end", None)
+    results = []
+    for cam, video in zip(cameras, videos, strict=True):
+        window = {}
+        if start is not None:
+            window["start"] = max(0.0, start + cam.time_offset)
+        if end is not None:
+            window["end"] = end + cam.time_offset
+        results.append(track_video(video, cam.calibration, targets, max_gap=0, **options,
+                                   **window))
     first = results[0]
     dt = 1.0 / first.fps
     starts = [r.trajectories[next(iter(r.trajectories))]["time"].iloc[0] - c.time_offset
@@ -254,9 +263,10 @@ def track_cameras(
             values[:, 2] = np.radians(values[:, 2])
             res, valid = resample(df["time"].to_numpy(float) - cam.time_offset, values,
                                   df["detected"].to_numpy() == 1, grid, rdt)
+            if not valid.any():  # seen in one frame only, between two grid times
+                continue
             weight = np.zeros(len(grid))
-            if valid.any():
-                weight[valid] = 1.0 / footprint(cam.calibration, res[valid, :2])
+            weight[valid] = 1.0 / footprint(cam.calibration, res[valid, :2])
             tracks[(ci, name)] = (res, valid, weight, _colour_of(name, result.targets))
     groups = _associate(tracks, len(cameras), merge_gate)
     return _merged_result(groups, tracks, grid, cameras, first, max_gap, first.targets)
@@ -287,7 +297,7 @@ def _associate(tracks: dict, n_cameras: int, gate: float) -> list[list[tuple[int
                     if col_a != col_b or (col_a is None and x[1] != y[1]):
                         continue
                     both = ok_a & ok_b
-                    if both.sum() >= 3:
+                    if both.any():
                         cost[i, j] = float(np.median(np.hypot(*(va[both, :2]
                                                                 - vb[both, :2]).T)))
             rows, cols = linear_sum_assignment(np.where(np.isfinite(cost), cost, 1e6))

@@ -152,8 +152,9 @@ def _add_track(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--gate", type=float, default=0.1, metavar="M",
                    help="farthest a blob may be from a body's predicted position, m (default "
                    "0.1, widened by 3 sigma of the prediction)")
-    p.add_argument("--start", type=float, default=0.0, metavar="S",
-                   help="first time to track (s from the start of the video, default 0)")
+    p.add_argument("--start", type=float, default=None, metavar="S",
+                   help="first time to track (s from the start of the video, default 0; "
+                   "several cameras: on the common clock, default: the first frame)")
     p.add_argument("--end", type=float, default=None, metavar="E",
                    help="last time to track (s, default: end of the video)")
     p.add_argument("--fps", type=float, default=None, metavar="F",
@@ -264,6 +265,7 @@ def run_track(args: argparse.Namespace) -> int:
         result = track_cameras(args.video, cameras, _targets(args),
                                merge_gate=args.merge_gate, **options)
     else:
+        options["start"] = 0.0 if args.start is None else args.start
         result = track_video(args.video[0], args.calibration, _targets(args), **options)
     print(result.calibration.summary())
     first, last = result.frame_range

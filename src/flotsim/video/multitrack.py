@@ -8,7 +8,9 @@ constant-velocity Kalman filter (:class:`cv2.KalmanFilter`, state ``x, y, u, v``
 are given to the bodies by :func:`scipy.optimize.linear_sum_assignment` on the distance from
 each body's prediction, within a gate.  A blob much larger than the body (two bodies merged
 where they cross) or much smaller (partly hidden) updates nobody: the bodies coast on their
-prediction, and the frame reads ``detected = 0``.
+prediction, and the frame reads ``detected = 0``.  Blobs cut by the frame's edge are left
+out.  With automatic counting, a blob that no body claims and that is followed for
+:data:`BIRTH_FRAMES` frames becomes a new body (one entering the view).
 
 The yaw of an elongated blob is the direction of its long axis, known modulo 180°; it is
 unwrapped over time, each new angle taken as the one of ``θ + k·180°`` closest to the
