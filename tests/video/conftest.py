@@ -84,3 +84,72 @@ def run_cli(capsys):
         return code, out, err
 
     return run
+
+
+@dataclass
+class Lab:
+    """A rendered many-body laboratory scene (:mod:`flotsim.video.synthetic_lab`)."""
+
+    video: Path
+    calibration: Path
+    renderer: object
+    n_frames: int
+
+
+@pytest.fixture(scope="session")
+def lab(tmp_path_factory) -> Lab:
+    """An MJPG .avi (768 × 540, 50 fps, 100 frames) of the eight bodies of
+    :data:`~flotsim.video.synthetic_lab.BODIES` and the column, and its tape-mark
+    calibration clicked with 0.3 px noise."""
+    pytest.importorskip("cv2")
+    from flotsim.video import synthetic_lab
+
+    root = tmp_path_factory.mktemp("lab")
+    renderer = synthetic_lab.Renderer(synthetic_lab.LAB_CAMERA)
+    video = synthetic_lab.write_video(renderer, root / "lab.avi", 100)
+    calib = synthetic_lab.write_calibration(synthetic_lab.LAB_CAMERA, root / "lab.toml",
+                                            rng=np.random.default_rng(5))
+    return Lab(video, calib, renderer, 100)
+
+
+@dataclass
+class LensLab:
+    """Checkerboard photos and a flume video through a lens with known distortion."""
+
+    camera: object
+    boards: list
+    video: Path
+    root: Path
+    n_frames: int
+
+
+@pytest.fixture(scope="session")
+def lens_lab(tmp_path_factory) -> LensLab:
+    """Ten PNG photos of a 9 × 6 checkerboard and a 40-frame MJPG video of the eight bodies,
+    both through :data:`~flotsim.video.synthetic_lab.BARREL` (768 × 540 px)."""
+    cv2 = pytest.importorskip("cv2")
+    from flotsim.video import synthetic_lab as sl
+
+    root = tmp_path_factory.mktemp("lens")
+    base = sl.LAB_CAMERA
+    camera = sl.Camera(base.size, base.focal, base.centre, base.target, sl.BARREL)
+    boards = []
+    for i, view in enumerate(sl.board_views(camera, n_views=10)):
+        boards.append(root / f"board_{i:02d}.png")
+        cv2.imwrite(str(boards[-1]), view)
+    video = sl.write_video(sl.Renderer(camera), root / "wide.avi", 40)
+    return LensLab(camera, boards, video, root, 40)
+
+
+@pytest.fixture(scope="session")
+def tagged(tmp_path_factory) -> tuple[Path, Path, object]:
+    """An MJPG .avi (640 × 480, 50 fps, 40 frames) of four boxes carrying DICT_4X4_50 tags
+    (:data:`~flotsim.video.synthetic_lab.TAGGED`), its calibration and the renderer."""
+    pytest.importorskip("cv2")
+    from flotsim.video import synthetic_lab as sl
+
+    root = tmp_path_factory.mktemp("tagged")
+    renderer = sl.Renderer(sl.TAG_CAMERA, sl.TAGGED, column=False, tags="DICT_4X4_50")
+    video = sl.write_video(renderer, root / "tags.avi", 40)
+    calib = sl.write_calibration(sl.TAG_CAMERA, root / "tags.toml", rng=np.random.default_rng(1))
+    return video, calib, renderer

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 __all__ = ["Column", "CSV_OUTPUTS", "DEBRIS_COLUMNS", "GAUGE_COLUMNS", "IMPACT_COLUMNS",
            "SUMMARY_KEYS", "STRUCTURE_COLUMNS", "STRUCTURE_DEBRIS_COLUMNS", "TRACK_COLUMNS",
+           "FRONT_COLUMNS",
            "header", "output_reference_markdown"]
 
 
@@ -79,14 +80,25 @@ IMPACT_COLUMNS = (
 #: ``flotsim track``'s trajectory file
 TRACK_COLUMNS = (
     Column("time", "s", "frame index / fps, counted from the first frame of the video"),
+    Column("body", "", "body name: its colour (`red`), or `red-1`, `red-2`, ... for several "
+                       "bodies of one colour, numbered by initial x along the flume"),
     Column("x", "m", "floor position of the body, x (the calibration's flume coordinates; "
                      "empty in a long gap)"),
     Column("y", "m", "floor position of the body, y"),
-    Column("pixel_u", "px", "image position (column): the projection of x, y through the "
-                            "calibration"),
-    Column("pixel_v", "px", "image position (row)"),
+    Column("yaw", "degree", "direction of the body's long axis, counter-clockwise from +x, "
+                            "unwrapped over time (empty for a blob that is not elongated)"),
     Column("detected", "", "1 when the body was found in the frame; 0 when not (a short gap "
                            "is filled by linear interpolation)"),
+    Column("camera", "", "the camera that saw the body (the calibration's `camera`); empty "
+                         "without a position"),
+)
+
+#: ``flotsim track-front``'s bore front
+FRONT_COLUMNS = (
+    Column("time", "s", "frame index / fps, counted from the first frame of the video"),
+    Column("x_front", "m", "the wet/dry front along the flume: where the wet share of the "
+                           "floor falls through one half (empty: all dry, or wet to the end "
+                           "of the view)"),
 )
 
 #: the top-level keys of ``summary.json`` (nested tables are described in their meaning)
@@ -150,7 +162,8 @@ CSV_OUTPUTS: tuple[tuple[str, str, Sequence[Column]], ...] = (
      DEBRIS_COLUMNS),
     ("impacts.csv", "cases with debris; one row per contact event of a body with a wall "
      "or a structure", IMPACT_COLUMNS),
-    ("TRAJ.csv", "written by `flotsim track`; one row per video frame", TRACK_COLUMNS),
+    ("TRAJ.csv", "written by `flotsim track`; one row per body and video frame", TRACK_COLUMNS),
+    ("front.csv", "written by `flotsim track-front`; one row per video frame", FRONT_COLUMNS),
 )
 
 

@@ -1,47 +1,41 @@
-"""Tracking debris through a video: detection per frame, gap filling, trajectory files.
+"""Tracking debris through a video: detection per frame, tracking, gap filling.
 
-A trajectory is a table with one row per tracked frame and the columns
-``time,x,y,pixel_u,pixel_v,detected`` (the header of ``TRAJ.csv``, exactly):
-
-``time``
-    Frame index / fps (s), counted from the first frame of the video.
-``x, y``
-    Floor position of the debris (m), flume coordinates of the calibration.
-``pixel_u, pixel_v``
-    Its image position (px): the projection of ``x, y`` through the calibration.
-``detected``
-    1 when the debris was found in that frame, 0 when it was not.
-
-Frames without a detection are kept.  Those in a short gap (at most ``max_gap`` frames with
-a detection on both sides) are filled by linear interpolation: they read ``detected = 0``
-*with* a position.  Frames of longer, leading or trailing gaps read ``detected = 0`` with
-empty position fields.  In memory (:class:`TrackResult`, :func:`read_trajectory`) the table
-carries a derived column ``interpolated`` (0/1) that makes the first kind explicit.
+The trajectories it makes are written and read by :mod:`flotsim.video.trajectory` (whose
+names this module re-exports); see there for the file's columns.  Frames without a
+detection are kept.  Those in a short gap (at most ``max_gap`` frames with a detection on
+both sides) are filled by linear interpolation: they read ``detected = 0`` *with* a
+position.  Frames of longer, leading or trailing gaps read ``detected = 0`` with empty
+position fields.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from flotsim.errors import UserError
-from flotsim.io.layouts import TRACK_COLUMNS, header
+from flotsim.video._cv import require_cv2
+from flotsim.video.aruco import MarkerTracker
 from flotsim.video.calibration import Calibration, load_calibration
-from flotsim.video.detection import (
-    Detector,
-    MedianBackground,
-    MOG2Background,
-    Target,
-    floor_mask,
-)
+from flotsim.video.detection import MedianBackground, MOG2Background, Target, clean_mask
+from flotsim.video.multitrack import DEFAULT_GATE, ColourTracker, FloorMap, measure_blobs
 from flotsim.video.reader import VideoReader
+from flotsim.video.trajectory import (  # noqa: F401  (re-exported)
+    LEGACY_COLUMNS,
+    TRAJECTORY_COLUMNS,
+    combine,
+    interpolated_rows,
+    read_trajectory,
+    split_bodies,
+    write_trajectory,
+)
 
-#: the columns of a trajectory file, in order (its header, exactly).
-TRAJECTORY_COLUMNS = tuple(header(TRACK_COLUMNS))
+#: overlay colours (BGR) of tagged bodies.
+MARKER_DRAW = ((255, 0, 255), (255, 128, 0), (0, 128, 255), (128, 0, 128), (0, 90, 0))
 #: background-subtraction methods of :func:`track_video`.
 BACKGROUND_METHODS = ("none", "median", "mog2")
 #: number of frames sampled for the median background.
@@ -55,9 +49,9 @@ class TrackResult:
     Attributes
     ----------
     trajectories : dict of str to DataFrame
-        Target name → trajectory (columns :data:`TRAJECTORY_COLUMNS` + ``interpolated``).
+        Body name → trajectory (columns :data:`TRAJECTORY_COLUMNS` + ``interpolated``).
     targets : list of Target
-        The tracked targets, in order.
+        The tracked targets (colours), in order.
     calibration : Calibration
     fps : float
         Frame rate used for the times (frames per second).
@@ -73,6 +67,12 @@ class TrackResult:
     fps: float
     frame_range: tuple[int, int]
     frame: np.ndarray
+    colours: dict[str, Target] = field(default_factory=dict)
+
+    @property
+    def table(self) -> pd.DataFrame:
+        """DataFrame: every body's rows in one table, sorted by time (then body order)."""
+        return combine(self.trajectories)
 
     def counts(self, name: str) -> tuple[int, int, int]:
         """Frames of target ``name`` that were detected, interpolated and missing."""
@@ -92,8 +92,8 @@ def fill_gaps(
 
     Parameters
     ----------
-    positions : ndarray, shape (n, 2)
-        Positions per frame (m), NaN where not detected.
+    positions : ndarray, shape (n, k)
+        Positions (or any per-frame values) per frame, NaN where not detected.
     detected : ndarray, shape (n,), bool
         Whether each frame has a detection.
     max_gap : int
@@ -101,7 +101,7 @@ def fill_gaps(
 
     Returns
     -------
-    filled : ndarray, shape (n, 2)
+    filled : ndarray, shape (n, k)
         Positions with the short gaps filled.
     interpolated : ndarray, shape (n,), bool
         True on the filled frames.
@@ -120,26 +120,28 @@ def fill_gaps(
 
 def _make_trajectory(
     indices: np.ndarray,
+    body: str,
     positions: np.ndarray,
+    yaw: np.ndarray,
     fps: float,
-    calibration: Calibration,
+    camera: str,
     max_gap: int,
 ) -> pd.DataFrame:
-    """Trajectory table from per-frame detections (NaN rows = not detected)."""
+    """Trajectory table of one body from per-frame detections (NaN rows = not detected);
+    ``yaw`` in radians, written in degrees."""
     detected = np.all(np.isfinite(positions), axis=1)
-    filled, interpolated = fill_gaps(positions, detected, max_gap)
-    pixels = np.full_like(filled, np.nan)
-    ok = np.all(np.isfinite(filled), axis=1)
-    if ok.any():
-        pixels[ok] = calibration.world_to_pixel(filled[ok])
+    values = np.column_stack([positions, yaw])
+    filled, interpolated = fill_gaps(values, detected, max_gap)
+    has = np.all(np.isfinite(filled[:, :2]), axis=1)
     return pd.DataFrame(
         {
             "time": indices / fps,
+            "body": body,
             "x": filled[:, 0],
             "y": filled[:, 1],
-            "pixel_u": pixels[:, 0],
-            "pixel_v": pixels[:, 1],
+            "yaw": np.degrees(filled[:, 2]),
             "detected": detected.astype(int),
+            "camera": np.where(has, camera, ""),
             "interpolated": interpolated.astype(int),
         }
     )
@@ -155,6 +157,12 @@ def _frame_bounds(start: float, end: float | None, fps: float) -> tuple[int, int
 def _check_frame_size(calibration: Calibration, frame: np.ndarray) -> None:
     """The calibration pixels must lie inside the frame (same resolution as calibrated)."""
     rows, cols = frame.shape[:2]
+    lens = calibration.lens
+    if lens is not None and tuple(lens.image_size) != (cols, rows):
+        raise UserError(
+            f"the calibration's lens was calibrated on {lens.image_size[0]} x "
+            f"{lens.image_size[1]} px images but the video is {cols} x {rows} px"
+        )
     u, v = calibration.pixel[:, 0], calibration.pixel[:, 1]
     outside = (u < -1) | (u > cols) | (v < -1) | (v > rows)
     if outside.any():
@@ -231,18 +239,21 @@ def track_video(
     min_area: int = 20,
     opening: int = 3,
     roi: bool = True,
+    count: int | dict[str, int] | None = None,
+    gate: float = DEFAULT_GATE,
+    markers: str | None = None,
 ) -> TrackResult:
-    """Track coloured debris through a video.
+    """Track coloured debris through a video: every body of every target colour.
 
     Parameters
     ----------
     video : str or Path
         Video file, or image-sequence pattern (``img_%04d.png``, needs ``fps``).
     calibration : Calibration or path
-        The perspective calibration, or its TOML file.
+        The perspective calibration (with its lens, if any), or its TOML file.
     targets : list of Target, optional
-        The debris to track (see :func:`~flotsim.video.detection.preset_target`); may be
-        omitted with background subtraction, which then tracks the largest moving blob.
+        The colours to track (see :func:`~flotsim.video.detection.preset_target`); may be
+        omitted with background subtraction, which then tracks the moving blobs.
     start, end : float, optional
         Time window (s from the start of the video) to track; ``end`` None: to the end.
     fps : float, optional
@@ -262,155 +273,118 @@ def track_video(
         Size (pixels) of the morphological opening that removes noise (0: none).
     roi : bool, default True
         Search only the floor between the walls (and inside the calibration's ``x_range``).
+    count : int or dict, optional
+        Number of bodies of each colour (one number for all, or target name → number);
+        None: as many as blobs in the first frame that has any.
+    gate : float, default 0.1
+        Farthest a blob may be from a body's predicted position (m), widened by three
+        standard deviations of the prediction (see :mod:`flotsim.video.multitrack`).
+    markers : str, optional
+        An ArUco dictionary (``aruco``, ``DICT_5X5_100``, ...): also track the tags of that
+        dictionary, each a body named by its id, its yaw from the tag
+        (:mod:`flotsim.video.aruco`).
 
     Returns
     -------
     TrackResult
+        With one trajectory per body.
     """
     _check_options(start, end, fps, max_gap, min_area, opening)
     if bg_threshold is not None and not (math.isfinite(bg_threshold) and bg_threshold >= 0):
         raise UserError(f"--bg-threshold must be >= 0, got {bg_threshold:g}")
-    targets = _resolve_targets(targets, background)
+    if not (math.isfinite(gate) and gate > 0):
+        raise UserError(f"--gate must be a positive distance (m), got {gate:g}")
+    targets = [] if markers is not None and not targets else _resolve_targets(targets,
+                                                                              background)
+    counts = _resolve_counts(count, targets)
     if not isinstance(calibration, Calibration):
         calibration = load_calibration(calibration)
+    tags = None if markers is None else MarkerTracker(markers, calibration)
     with VideoReader(video) as reader:
         rate = fps if fps is not None else reader.fps
         if rate is None:
             raise UserError(f"video {video} has no frame rate: give it with --fps")
         first, last = _frame_bounds(start, end, rate)
-        model: MedianBackground | MOG2Background | None = None
-        if background == "median":
-            threshold = 30.0 if bg_threshold is None else bg_threshold
-            model = _median_background(video, first, last, threshold)
-        elif background == "mog2":
-            initial = _median_background(video, first, last, 0.0).image
-            model = MOG2Background(16.0 if bg_threshold is None else bg_threshold, initial=initial)
-        indices, found, backdrop, detector = [], {t.name: [] for t in targets}, None, None
+        model = _background_model(video, background, bg_threshold, first, last)
+        trackers = [ColourTracker(t.name, counts[t.name], 1.0 / rate, gate) for t in targets]
+        indices, backdrop, floor, mask_roi = [], None, None, None
+        cv2 = require_cv2()
         for index, frame in reader.frames(first, last):
-            if detector is None:
+            if floor is None:
                 _check_frame_size(calibration, frame)
-                mask = floor_mask(calibration, frame.shape[:2]) if roi else None
-                detector = Detector(
-                    targets, calibration, roi=mask, background=model, opening=opening,
-                    min_area=min_area,
-                )
+                floor = FloorMap(calibration, frame.shape[:2])
+                if roi and not floor.roi.any():
+                    raise UserError(
+                        f"camera '{calibration.camera}' sees none of the flume floor between "
+                        "the walls and inside the calibration's x_range: the calibration "
+                        "does not overlap the tracked area"
+                    )
+                mask_roi = floor.roi if roi else None
                 backdrop = frame.copy()
             indices.append(index)
-            for name, pos in detector.detect(frame).items():
-                found[name].append((np.nan, np.nan) if pos is None else pos)
+            if tags is not None:
+                tags.step(frame)
+            if not targets:
+                continue
+            hsv = cv2.cvtColor(frame, cv2.COLOR_BGR2HSV)
+            fg = None if model is None else model.foreground(frame)
+            for target, tracker in zip(targets, trackers, strict=True):
+                mask = fg.copy() if target.colour is None else target.colour.mask(hsv)
+                if fg is not None and target.colour is not None:
+                    mask = cv2.bitwise_and(mask, fg)
+                if mask_roi is not None:
+                    mask = cv2.bitwise_and(mask, mask_roi)
+                tracker.step(measure_blobs(clean_mask(mask, opening), floor, min_area))
     if not indices:
         window = f"{start:g} s to {'the end' if end is None else f'{end:g} s'}"
         raise UserError(f"video {video} has no frames from {window} (at {rate:g} fps)")
     idx = np.asarray(indices, dtype=float)
-    trajectories = {
-        name: _make_trajectory(idx, np.asarray(pos, float), rate, calibration, max_gap)
-        for name, pos in found.items()
-    }
+    trajectories, colours = {}, {}
+    for target, tracker in zip(targets, trackers, strict=True):
+        for name, (xy, yaw) in tracker.bodies().items():
+            trajectories[name] = _make_trajectory(idx, name, xy, yaw, rate, calibration.camera,
+                                                  max_gap)
+            colours[name] = replace(target, name=name)
+    if tags is not None:
+        for i, (name, (xy, yaw)) in enumerate(tags.bodies().items()):
+            if name in trajectories:
+                raise UserError(f"marker {name} has the name of a tracked colour's body")
+            trajectories[name] = _make_trajectory(idx, name, xy, yaw, rate, calibration.camera,
+                                                  max_gap)
+            colours[name] = Target(name, None, MARKER_DRAW[i % len(MARKER_DRAW)])
     return TrackResult(
-        trajectories, targets, calibration, rate, (indices[0], indices[-1]), backdrop
+        trajectories, targets, calibration, rate, (indices[0], indices[-1]), backdrop, colours
     )
 
 
-def write_trajectory(trajectory: pd.DataFrame, path: str | Path) -> Path:
-    """Write a trajectory CSV with the header ``time,x,y,pixel_u,pixel_v,detected``.
-
-    Parameters
-    ----------
-    trajectory : DataFrame
-        Columns :data:`TRAJECTORY_COLUMNS` (others, such as ``interpolated``, are not
-        written: an interpolated frame is a row with ``detected = 0`` and a position).
-    path : str or Path
-        The CSV file; its directory is created when missing.
-
-    Returns
-    -------
-    Path
-        The file written.  Times and positions have 6 decimals (µs, µm); undetected frames
-        without a position have empty ``x, y, pixel_u, pixel_v`` fields.
-
-    Raises
-    ------
-    UserError
-        When the file cannot be written.
-    """
-    path = Path(path)
-    df = trajectory.loc[:, list(TRAJECTORY_COLUMNS)].copy()
-    df["detected"] = df["detected"].astype(int)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        df.to_csv(path, index=False, float_format="%.6f", na_rep="")
-    except OSError as exc:
-        raise UserError(f"cannot write {path}: {exc}") from exc
-    return path
+def _background_model(
+    video: str | Path, background: str, bg_threshold: float | None, first: int,
+    last: int | None,
+) -> MedianBackground | MOG2Background | None:
+    """The background model of ``--background`` (None for ``none``)."""
+    if background == "median":
+        threshold = 30.0 if bg_threshold is None else bg_threshold
+        return _median_background(video, first, last, threshold)
+    if background == "mog2":
+        initial = _median_background(video, first, last, 0.0).image
+        return MOG2Background(16.0 if bg_threshold is None else bg_threshold, initial=initial)
+    return None
 
 
-def read_trajectory(path: str | Path) -> pd.DataFrame:
-    """Read a trajectory CSV written by :func:`write_trajectory` (or by hand).
-
-    Parameters
-    ----------
-    path : str or Path
-
-    Returns
-    -------
-    DataFrame
-        Columns :data:`TRAJECTORY_COLUMNS` (numeric; missing positions NaN, ``detected``
-        0/1) plus the derived ``interpolated``: 1 on undetected rows that have a position.
-
-    Raises
-    ------
-    UserError
-        Missing or unreadable file, a header that does not start with
-        :data:`TRAJECTORY_COLUMNS`, or ``detected`` values other than 0 and 1.
-    """
-    path = Path(path)
-    if not path.is_file():
-        raise UserError(f"trajectory file not found: {path}")
-    try:
-        df = pd.read_csv(path)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise UserError(f"cannot read trajectory file {path}: {reason}") from exc
-    if tuple(df.columns[: len(TRAJECTORY_COLUMNS)]) != TRAJECTORY_COLUMNS:
-        raise UserError(
-            f"trajectory file {path}: the header must be {','.join(TRAJECTORY_COLUMNS)}, "
-            f"got {','.join(map(str, df.columns))}"
-        )
-    for col in ("time", "x", "y", "pixel_u", "pixel_v", "detected"):
-        df[col] = pd.to_numeric(df[col], errors="coerce")
-    if not df["detected"].isin([0, 1]).all():
-        raise UserError(f"trajectory file {path}: column 'detected' must hold 0 or 1 only")
-    df["detected"] = df["detected"].astype(int)
-    has_position = df[["x", "y"]].notna().all(axis=1)
-    df["interpolated"] = ((df["detected"] == 0) & has_position).astype(int)
-    return df
-
-
-def interpolated_rows(trajectory: pd.DataFrame) -> np.ndarray:
-    """Which rows of a trajectory are gap-filled: ``detected = 0`` with a position.
-
-    Parameters
-    ----------
-    trajectory : DataFrame
-        Columns :data:`TRAJECTORY_COLUMNS` (``interpolated`` is used when present).
-
-    Returns
-    -------
-    ndarray, shape (n,), bool
-    """
-    if "interpolated" in trajectory:
-        return trajectory["interpolated"].to_numpy() == 1
-    has_position = trajectory[["x", "y"]].notna().all(axis=1).to_numpy()
-    return (trajectory["detected"].to_numpy() == 0) & has_position
-
-
-def output_paths(out: str | Path, names: list[str]) -> dict[str, Path]:
-    """Trajectory file of each target: ``out`` itself for one target, else
-    ``<stem>_<name><suffix>`` next to it."""
-    out = Path(out)
-    if len(names) == 1:
-        return {names[0]: out}
-    return {name: out.with_name(f"{out.stem}_{name}{out.suffix or '.csv'}") for name in names}
+def _resolve_counts(
+    count: int | dict[str, int] | None, targets: list[Target]
+) -> dict[str, int | None]:
+    """Number of bodies per target name (None: automatic)."""
+    names = [t.name for t in targets]
+    if count is None:  # automatic, but the moving blob of background subtraction is one
+        return {t.name: 1 if t.colour is None else None for t in targets}
+    if isinstance(count, int):
+        return {name: count for name in names}
+    unknown = sorted(set(count) - set(names))
+    if unknown:
+        raise UserError(f"--count names {', '.join(unknown)}, which is not a tracked colour "
+                        f"(tracked: {', '.join(names)})")
+    return {name: count.get(name) for name in names}
 
 
 def overlay_path(out: str | Path) -> Path:
