@@ -44,6 +44,7 @@ end = 2.0
 output_interval = 1.0
 gauge_interval = 0.1
 cfl = 0.45
+min_time_step = 1e-8
 
 [grid]
 x = [{X0 + 100.0}, {X0 + 220.0}]
@@ -54,6 +55,8 @@ crs = "EPSG:32610"
 [physics]
 manning_file = "n.asc"
 manning_resampling = "nearest"
+water_density = 1025.0
+dry_depth = 1e-5
 
 [bed]
 elevation = 250.0
@@ -145,6 +148,7 @@ where = "name = 'block'"
 bed_friction = 0.5
 kinetic_bed_friction = 0.3
 stiffness = 1.0e6
+face_samples = 7
 
 [[debris]]
 name = "van"
@@ -168,6 +172,8 @@ shape = "disc"
 radius = [0.5, 0.8]
 thickness = 0.3
 density = 400.0
+u = 0.2
+v = 0.1
 seed = 3
 
 [[debris_source]]

@@ -77,16 +77,24 @@ def _inline_conditions(path: Path):
                     pass
 
 
+def _sources(pattern: str):
+    """The project's own files matching ``pattern``: not the run folders the gallery and the
+    examples write (a run's ``case.toml`` spells out every default)."""
+    for path in ROOT.glob(pattern):
+        if not {"gallery-runs", "flotsim-out", "_build"} & set(path.relative_to(ROOT).parts):
+            yield path
+
+
 def keys_in_use() -> set:
     """(schema model, key) of every key given anywhere the project runs or tests cases."""
     used: set = set()
     for name in builtin.names():
         _add(used, tomllib.loads(builtin.text(name)))
     for pattern in ("tests/**/*.toml", "examples/**/*.toml"):
-        for path in ROOT.glob(pattern):
+        for path in _sources(pattern):
             _add(used, tomllib.loads(path.read_text(encoding="utf-8")))
     for pattern in ("tests/**/*.py", "examples/**/*.py"):
-        for path in ROOT.glob(pattern):
+        for path in _sources(pattern):
             for text in _python_texts(path):
                 try:
                     _add(used, tomllib.loads(text))
