@@ -487,6 +487,25 @@ def tape_mark_pairs(
     return np.concatenate([lp, rp]), world
 
 
+def read_calibration_file(path: Path) -> dict:
+    """The parsed TOML of a calibration file.
+
+    Raises
+    ------
+    UserError
+        A missing or unreadable file, or a TOML syntax error (one line naming the file).
+    """
+    if not path.is_file():
+        raise UserError(f"calibration file not found: {path}")
+    try:
+        with path.open("rb") as fh:
+            return tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise UserError(f"calibration file {path}: TOML syntax error: {exc}") from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UserError(f"cannot read calibration file {path}: {exc}") from exc
+
+
 def load_calibration(path: str | Path) -> Calibration:
     """Read a calibration file (TOML) and fit its homography.
 
@@ -515,15 +534,7 @@ def load_calibration(path: str | Path) -> Calibration:
         Too few, degenerate or inconsistent points.
     """
     path = Path(path)
-    if not path.is_file():
-        raise UserError(f"calibration file not found: {path}")
-    try:
-        with path.open("rb") as fh:
-            data = tomllib.load(fh)
-    except tomllib.TOMLDecodeError as exc:
-        raise UserError(f"calibration file {path}: TOML syntax error: {exc}") from exc
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UserError(f"cannot read calibration file {path}: {exc}") from exc
+    data = read_calibration_file(path)
     if "cameras" in data:
         n = len(data["cameras"]) if isinstance(data["cameras"], list) else 1
         raise UserError(f"calibration file {path} holds {n} [[cameras]]: track them with one "

@@ -19,7 +19,6 @@ that point (a nearer, sharper view counts more).
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -27,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from flotsim.errors import UserError
-from flotsim.video.calibration import Calibration, _calibration_from_dict
+from flotsim.video.calibration import Calibration, _calibration_from_dict, read_calibration_file
 from flotsim.video.detection import Target
 from flotsim.video.multitrack import FloorMap, body_names
 from flotsim.video.reader import VideoReader
@@ -68,13 +67,7 @@ def read_cameras(path: str | Path) -> list[CameraSetup] | None:
         A bad table, a missing or repeated name, a non-numeric ``time_offset``.
     """
     path = Path(path)
-    if not path.is_file():
-        raise UserError(f"calibration file not found: {path}")
-    try:
-        with path.open("rb") as fh:
-            data = tomllib.load(fh)
-    except tomllib.TOMLDecodeError as exc:
-        raise UserError(f"calibration file {path}: TOML syntax error: {exc}") from exc
+    data = read_calibration_file(path)
     if "cameras" not in data:
         return None
     try:
