@@ -157,3 +157,10 @@ def test_every_summary_key_a_run_writes_is_in_the_output_reference(tmp_path):
         run(case, out=tmp_path / name, overwrite=True, plots=False)
         keys = set(json.loads((tmp_path / name / "summary.json").read_text()))
         assert keys <= declared, f"{name}: undeclared summary keys {sorted(keys - declared)}"
+    from flotsim.coupling.drift import run_drift
+
+    case = load_case("xiong2018-case1-D2-2d").replace(time={"end": 0.05,
+                                                           "output_interval": 0.05})
+    drift = run_drift(tmp_path / "xiong2018-case1-D2-2d" / "fields.nc", case,
+                      tmp_path / "drift", plots=False)
+    assert set(drift) <= declared, f"drift: undeclared {sorted(set(drift) - declared)}"

@@ -83,17 +83,9 @@ def hot_start_state(case, k: int, region, grid: Grid, bed: np.ndarray
 
 def _read_frame(path: Path, time: float | None, grid: Grid):
     """Axes, level, depth (or None), u, v (each (ny, nx)) and time (s) of the frame."""
-    import xarray as xr
+    from flotsim.io.forcing import open_netcdf, seconds, unit_factor
 
-    from flotsim.io.forcing import seconds, unit_factor
-
-    if not path.is_file():
-        raise UserError(f"file {path} not found", key="from")
-    try:
-        ds = xr.open_dataset(path, decode_times=False)
-    except (OSError, ValueError) as exc:
-        raise UserError(f"{path} is not a readable NetCDF file ({exc})", key="from") from None
-    with ds:
+    with open_netcdf(path, "from") as ds:
         if "level" not in ds and "depth" not in ds:
             raise UserError(f"{path} has neither 'level' nor 'depth'", key="from")
         if "time" not in ds.variables:

@@ -129,16 +129,9 @@ def read_flow(path: Path, case: Case, parts) -> tuple[np.ndarray, Callable]:
         A missing or unreadable file, no level or depth or velocity, another grid, or a
         file that ends before ``[time] end``.
     """
-    import xarray as xr
+    from flotsim.io.forcing import open_netcdf, seconds, unit_factor
 
-    from flotsim.io.forcing import seconds, unit_factor
-
-    if not path.is_file():
-        raise UserError(f"drift: flow file {path} not found")
-    try:
-        ds = xr.open_dataset(path, decode_times=False)
-    except (OSError, ValueError) as exc:
-        raise UserError(f"drift: {path} is not a readable NetCDF file ({exc})") from None
+    ds = open_netcdf(path, None, prefix="drift: flow ")
     grid = parts.grid
     if not ("level" in ds or "depth" in ds) or "u" not in ds or "time" not in ds.variables:
         raise UserError(f"drift: {path} needs time, u (and v in 2D) and level or depth")

@@ -185,15 +185,29 @@ def unit_factor(units: str | None, path: Path, name: str, key: str) -> float:
 
 
 # ---------------------------------------------------------------------- NetCDF
-def _read_netcdf(path: Path, variables: dict[str, str], reference_time: str | None
-                 ) -> ForcingFile:
+def open_netcdf(path: Path, key: str | None, prefix: str = ""):
+    """``path`` opened with xarray (times left as numbers, :func:`seconds` reads them).
+
+    Raises
+    ------
+    UserError
+        Naming ``key``: a missing file, or one that is not readable NetCDF (``prefix`` goes
+        before the message, e.g. ``"drift: "``).
+    """
     import xarray as xr
 
+    if not path.is_file():
+        raise UserError(f"{prefix}file {path} not found", key=key)
     try:
-        ds = xr.open_dataset(path, decode_times=False)
+        return xr.open_dataset(path, decode_times=False)
     except (OSError, ValueError) as exc:
-        raise UserError(f"{path} is not a readable NetCDF file ({exc})", key="file") from None
-    with ds:
+        raise UserError(f"{prefix}{path} is not a readable NetCDF file ({exc})",
+                        key=key) from None
+
+
+def _read_netcdf(path: Path, variables: dict[str, str], reference_time: str | None
+                 ) -> ForcingFile:
+    with open_netcdf(path, "file") as ds:
         first = None
         values = {}
         for key, name in variables.items():

@@ -105,6 +105,8 @@ FRONT_COLUMNS = (
 SUMMARY_KEYS = (
     Column("case", "", "the case's name"),
     Column("status", "", "`completed`, `interrupted`, `blew up` or `failed`"),
+    Column("mode", "", "`flotsim drift` only: one-way on a stored flow"),
+    Column("flow_file", "", "`flotsim drift` only: the stored flow the bodies moved through"),
     Column("error", "", "the blow-up or write error, when there was one"),
     Column("interruption", "", "the signal that stopped the run, when it was interrupted"),
     Column("dimensions", "", "1 or 2"),
