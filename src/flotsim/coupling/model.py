@@ -319,6 +319,11 @@ class CoupledModel(MomentumLedger, BodyModel):
         culverts = self.flow.culverts
         culverts.body_blocked[:] = culvert_blockage(self.bodies, culverts, self._cell)
 
+    def _body_tops(self, forces: FluidForces) -> NDArray[np.float64]:
+        """Level of each body's top (m), for the obstacles with a level (bridge decks):
+        :func:`flotsim.coupling.bridges.body_tops`."""
+        return body_tops(self.flow, self.bodies, forces)
+
     def _drying_shares(self) -> None:
         """Each body's share of its counter-force that fell on cells the flow step dried,
         into ``_lost_share``."""
@@ -388,7 +393,7 @@ class CoupledModel(MomentumLedger, BodyModel):
         t3b = clock()
         was_active = b.active.copy()
         p_before = self._body_momenta()
-        tops = (body_tops(self.flow, b, forces) if self.structures.has_levels else None)
+        tops = self._body_tops(forces) if self.structures.has_levels else None
         report = advance(b, self.dem_params, forces.force, forces.torque, forces.bed_load, dt,
                          self.walls, self.structures, one_dimensional=self.one_dimensional,
                          clusters=self.params.adaptive_substeps, body_top=tops)

@@ -71,6 +71,10 @@ def build_window_flow(case: Case, comm: Any) -> tuple[WindowFlow, Decomposition,
                                         else tuple(fixed), halo)
     datum = float(np.min(parts.bed))
     flow = WindowFlow(parts, labels, datum, decomposition, comm)
+    if case.spec.bridges or case.spec.culverts:
+        from flotsim.parallel.structures import attach_structures
+
+        attach_structures(case, flow, parts, labels)
     return flow, decomposition, parts, labels
 
 

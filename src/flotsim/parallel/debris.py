@@ -153,6 +153,26 @@ class WindowCoupled(CoupledModel):
                            self._asleep])
         return as_fluid_forces(out)
 
+    def _body_tops(self, forces: FluidForces) -> np.ndarray:
+        """:func:`flotsim.coupling.bridges.body_tops` of every body (the obstacles with a
+        level, the bridge decks, are the serial ones on every rank): each from its owner,
+        whose window holds the bed of the body's cell."""
+        from flotsim.coupling.forces import body_height
+
+        flow = self.flow
+        g = flow.serial_grid
+        blk = flow.block
+        b = self.bodies
+        i = np.clip(np.floor((b.x - g.x0) / g.dx).astype(np.int64), 0, g.nx - 1)
+        j = np.clip(np.floor((b.y - g.y0) / g.dy).astype(np.int64), 0, g.ny - 1)
+        ii = np.clip(i - blk.window_cols[0], 0, blk.window_cols[1] - blk.window_cols[0] - 1)
+        jj = np.clip(j - blk.window_rows[0], 0, blk.window_rows[1] - blk.window_rows[0] - 1)
+        bed = flow._z[jj + 1, ii + 1] + flow.datum
+        bottom = bed + np.where(~forces.grounded, forces.depth - b.draft, 0.0)
+        tops = np.where(b.active, bottom + body_height(b), bed)
+        self._from_owners([tops])
+        return tops
+
     def _drying_shares(self) -> None:
         """:meth:`CoupledModel._drying_shares` of the bodies reaching this rank, then every
         body's share from its owner."""

@@ -12,6 +12,7 @@ collective calls match.
 
 from __future__ import annotations
 
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -79,6 +80,39 @@ class Mirror:
         s.boundary_outflow, s.clipped_volume = f.boundary_outflow, f.clipped_volume
         s.redone_steps = f.redone_steps
         s._speed_ratio = f._speed_ratio
+        self._structures_into(f, s)
+
+    @staticmethod
+    def _structures_into(source: Any, target: Any) -> None:
+        """The decks' forces and impulses and the culverts' state (the same on every rank,
+        :mod:`flotsim.parallel.structures`) of the model ``source`` into ``target``."""
+        if source.decks is not None and target.decks is not None:
+            from flotsim.parallel.structures import copy_deck_state
+
+            copy_deck_state(source.decks, target.decks)
+        if source.culverts is not None and target.culverts is not None:
+            target.culverts.restore_state(source.culverts.checkpoint_state())
+
+    def structures_to_ranks(self) -> None:
+        """The mirror's decks and culverts (their initial or restored state) into every
+        rank's window (collective)."""
+        f = self.flow
+        if f.decks is None and f.culverts is None:
+            return
+        state = None
+        if self.serial is not None:
+            s = self.serial
+            decks = None if s.decks is None else SimpleNamespace(
+                force=s.decks.force, impulse=s.decks.impulse, last_impulse=s.decks.last_impulse)
+            culverts = None if s.culverts is None else s.culverts.checkpoint_state()
+            state = (decks, culverts)
+        decks, culverts = self.comm.bcast(state, root=0)
+        if decks is not None and f.decks is not None:
+            from flotsim.parallel.structures import copy_deck_state
+
+            copy_deck_state(decks, f.decks)
+        if culverts is not None and f.culverts is not None:
+            f.culverts.restore_state(culverts)
 
     def scatter(self) -> None:
         """The mirror's state (restored from a checkpoint) into every rank's window: level,
@@ -102,6 +136,7 @@ class Mirror:
             a[...] = mine[k]
         (f.time, f.steps, f.boundary_outflow, f.clipped_volume, f.redone_steps,
          f._speed_ratio) = scalars
+        self.structures_to_ranks()
 
     def cells(self, rows: np.ndarray, cols: np.ndarray) -> None:
         """The level and discharges of the interior cells ``(rows, cols)`` (the gauges) into
@@ -185,7 +220,7 @@ def output_needs(outputs: list) -> list[tuple[str, float, Any]]:
         ImpactOutput,
         StructureForceOutput,
     )
-    from flotsim.outputs_openings import JamOutput
+    from flotsim.outputs_openings import CulvertOutput, JamOutput
 
     needs: list[tuple[str, float, Any]] = []
     for o in outputs:
@@ -197,7 +232,7 @@ def output_needs(outputs: list) -> list[tuple[str, float, Any]]:
             needs.append(("state", o.interval, None))
         elif isinstance(o, DebrisOutput):  # the bodies' diagnostics, gathered
             needs.append(("bodies", o.interval, None))
-        elif isinstance(o, ImpactOutput):
+        elif isinstance(o, ImpactOutput | CulvertOutput):  # the same on every rank
             needs.append(("clock", o.interval, None))
         elif isinstance(o, JamOutput):  # a series of the whole state and the diagnostics
             needs.append(("series-state", o.interval, None))

@@ -71,12 +71,6 @@ def _refuse_unsupported(case: Case) -> None:
     if case.spec.grid.y is None:
         raise UserError(f"{case.source}: grid.y: a 1D case runs in one process, not over "
                         "MPI")
-    if case.spec.culverts:
-        raise UserError(f"{case.source}: culverts: a case with culverts runs in one process, "
-                        "not over MPI (yet)")
-    if case.spec.bridges:
-        raise UserError(f"{case.source}: bridges: a case with bridges runs in one process, "
-                        "not over MPI (yet)")
 
 
 def run_parallel(case: Case, out: Path | None, *, overwrite: bool = False,
@@ -185,6 +179,10 @@ def _run_ranks(case: Case, model: Any, decomposition: Any, parts: Any, out: Path
 
         start = time.perf_counter()
         warm_up_kernels(parts)
+        if spec.bridges:
+            from flotsim.parallel.structures import warm_up_decks
+
+            warm_up_decks()
         if spec.debris:  # the debris' kernels: one coupled step of a throwaway serial model
             from flotsim.case.build import build_model
 
@@ -246,6 +244,7 @@ def _run_ranks(case: Case, model: Any, decomposition: Any, parts: Any, out: Path
         restore(mirror, maxima, shadow, saved, sim)
         initial_volume = saved["run"]["initial_volume"] if root else 0.0
     else:
+        mirror.structures_to_ranks()  # the culverts' heads of the initial state
         initial_volume = serial.volume if root else 0.0
     if root:
         inner_ckpt.run_state["initial_volume"] = initial_volume

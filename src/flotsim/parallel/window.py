@@ -14,6 +14,8 @@ makes the window's own cells the serial run's, bit for bit
   columns first, then rows over the whole window width, which fills the corners); the
   inner sides are walls, whose effect reaches 2 cells a step and is overwritten by the next
   exchange;
+- bridge decks and culverts run their serial pass on their serial cells, gathered from the
+  owners after each step (:mod:`flotsim.parallel.structures`);
 - the step's figures count the owned cells and faces only (``StepWork.trusted``) and are
   combined over the ranks in rank order (:meth:`WindowFlow._advance`): the largest
   wave-speed ratio (the next time step, exact), the outflow through the real sides, the
@@ -269,6 +271,15 @@ class WindowFlow(ShallowWaterModel):
         out[:, kernels.B_BAD] = g[:, 3]
         out[:, kernels.B_FIRST_BAD] = g[:, 4]
         return out
+
+    def _culvert_transfer(self, dt: float) -> None:
+        """The culverts' step on the gathered end cells (:mod:`flotsim.parallel.structures`),
+        the same on every rank, and their wave speed into the time-step bound."""
+        from flotsim.parallel.structures import culvert_transfer
+
+        fastest = culvert_transfer(self, dt)
+        g = self.grid
+        self._speed_ratio = max(self._speed_ratio, fastest / min(g.dx, g.dy))
 
     @property
     def stop_agreed(self) -> int:
