@@ -855,13 +855,20 @@ class ShallowWaterModel(Model):
                          "_kernels", "segments", "_conditions", "_state", "_friction",
                          "_numerics", "_work", "_maxima", "_undo", "_zeros", "hot_start",
                          "decks")
+    #: the key of the bridge decks' state (forces, impulses) in a checkpoint with bridges
+    DECK_STATE = "bridge_decks"
 
     def checkpoint_state(self) -> dict:
         """Every other attribute (padded state and sources with ghosts, clock, mass ledger,
         cached wave-speed ratio, wall-force workspace), see :mod:`flotsim.io.checkpoint`."""
         from flotsim.io.checkpoint import attribute_state
 
-        return attribute_state(self, self.CHECKPOINT_STATIC)
+        state = attribute_state(self, self.CHECKPOINT_STATIC)
+        if self.decks is not None:  # the decks' forces and impulses (the rest is the case's)
+            d = self.decks
+            state[self.DECK_STATE] = {"force": d.force, "impulse": d.impulse,
+                                      "last_impulse": d.last_impulse}
+        return state
 
     def restore_state(self, state: dict) -> None:
         """Restore a :meth:`checkpoint_state` (arrays in place).  A source this model has
@@ -870,6 +877,13 @@ class ShallowWaterModel(Model):
         from flotsim.io.checkpoint import restore_attributes
 
         own = (self._source_x, self._source_y)
+        state = dict(state)
+        decks = state.pop(self.DECK_STATE, None)
+        if decks is not None and self.decks is not None:
+            d = self.decks
+            d.force[...] = decks["force"]
+            d.impulse[...] = decks["impulse"]
+            d.last_impulse = np.array(decks["last_impulse"], dtype=float)
         restore_attributes(self, state, self.CHECKPOINT_STATIC)
         for name, array in zip(("_source_x", "_source_y"), own, strict=True):
             if array is not None and getattr(self, name) is None:
