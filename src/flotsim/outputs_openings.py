@@ -30,8 +30,8 @@ def opening_outputs(case: Case, model: Model, out: Path) -> list:
     """``culverts.csv`` for a case with culverts, ``jams.csv`` for one with bodies and
     structures (racks included) or culverts.  Over MPI rank 0 writes ``jams.csv`` from its
     own bodies (the same on every rank, with the DEM's structures and contacts) and the
-    gathered flow; culverts and bridges are refused there
-    (:func:`flotsim.parallel.run._refuse_unsupported`)."""
+    gathered flow, with the decks and culverts of its mirror (their state the same on every
+    rank, :mod:`flotsim.parallel.structures`)."""
     spec = case.spec
     outputs: list = []
     culverts = getattr(model.flow, "culverts", None)

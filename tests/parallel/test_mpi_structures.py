@@ -80,7 +80,6 @@ def _end_ranks(ranks: tuple[int, int]) -> tuple[int, int]:
     from flotsim.case.load import load_case
     from flotsim.parallel.build import highest_level
     from flotsim.parallel.decomposition import choose_process_grid, work_weight
-
     from flotsim.swe.structures import rasterise_structures
 
     parts = build_flow_parts(load_case(CASE))
