@@ -118,7 +118,8 @@ class WindowDecks(BridgeDecks):
     """The bridge decks of a window: the serial :class:`BridgeDecks` (built on the serial
     grid, with the serial datum), whose pass runs on the serial deck cells gathered from
     their owners (module docstring).  Its forces and impulses are the serial run's, on
-    every rank.
+    every rank.  Its ``cells_of`` are the serial padded grid's flat indices (what rank 0's
+    mirror reads them as), not the window's.
 
     Parameters
     ----------
