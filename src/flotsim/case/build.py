@@ -440,10 +440,13 @@ def build_coupling_params(case: Case) -> CouplingParams:
     """Flow-body coupling parameters (``[debris_model]``)."""
     from flotsim.coupling.model import CouplingParams
 
+    from flotsim.case.racks import jam_holders
+
     dm = case.spec.debris_model
     return CouplingParams(beta=dm.beta, force_model=dm.force_model,
                           drag_coefficient=dm.drag_coefficient, two_way=dm.two_way,
-                          face_samples=dm.face_samples, sleep_speed=dm.sleep_speed)
+                          face_samples=dm.face_samples, sleep_speed=dm.sleep_speed,
+                          jam_holders=jam_holders(case.spec) if dm.freeze_jams else ())
 
 
 def build_coupled_model(case: Case, flow: ShallowWaterModel) -> CoupledModel:

@@ -21,7 +21,8 @@ from flotsim.case.schema import CaseSchema, StructureSpec
 from flotsim.case.schema_structures import RackSpec
 from flotsim.errors import CaseError
 
-__all__ = ["bar_centres", "expand_racks", "rack_bars", "rack_name", "rack_groups"]
+__all__ = ["bar_centres", "expand_racks", "jam_holders", "rack_bars", "rack_name",
+           "rack_groups"]
 
 
 def rack_name(rack: RackSpec, k: int) -> str:
@@ -88,3 +89,15 @@ def expand_racks(spec: CaseSchema, source: str) -> CaseSchema:
                             key=f"racks[{k}].name")
         structures += bars
     return spec.model_copy(update={"structures": structures})
+
+
+def jam_holders(spec: CaseSchema) -> tuple[int, ...]:
+    """The obstacles of the bodies whose jams freeze (:mod:`flotsim.coupling.freeze`), as
+    indices into the model's structures (``spec.structures``, then one deck per bridge,
+    :func:`flotsim.coupling.bridges.obstacle_structures`): the bars of the racks, the piers
+    (``<bridge>-pier<k>``) and the decks of the bridges."""
+    held = {i for bars in rack_groups(spec).values() for i in bars}
+    piers = {f"{b.name}-pier{k}" for b in spec.bridges for k in range(1, len(b.piers) + 1)}
+    held |= {i for i, s in enumerate(spec.structures) if s.name in piers}
+    held |= {len(spec.structures) + k for k in range(len(spec.bridges))}
+    return tuple(sorted(held))

@@ -491,6 +491,12 @@ class DebrisModelSection(_Strict):
         "Speed below which a body at rest in still water sleeps: the exchange skips it, changing "
         "its velocity by at most this much a step (0: only bodies over dry ground or in exactly "
         "still water)."))
+    freeze_jams: bool = key(True, doc=(
+        "Freeze the jams at racks and bridges while they rest: bodies held still against a "
+        "rack's bars or a bridge's piers or deck keep their flow force and counter-force, "
+        "their force on the structure is the cluster's force balance, and the DEM no longer "
+        "sub-steps them until the flow force changes or a body hits them (false: every jam "
+        "is sub-stepped)."))
 
 
 class DebrisSpec(_Strict):

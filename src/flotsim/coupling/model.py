@@ -107,6 +107,10 @@ class CouplingParams:
         which changes its velocity by at most this much per step
         (:mod:`flotsim.coupling.sleep`; bodies over dry ground sleep exactly whatever it
         is; 0: only those and bodies in exactly still water).
+    jam_holders : tuple of int
+        The obstacles (indices into the model's structures) whose jams freeze while held
+        (:mod:`flotsim.coupling.freeze`: a rack's bars, a bridge's piers and deck); empty:
+        no jam freezes.
     """
 
     beta: float = 1.0
@@ -117,6 +121,7 @@ class CouplingParams:
     body_courant: float = 0.5
     adaptive_substeps: bool = True
     sleep_speed: float = 1e-9
+    jam_holders: tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
         if self.force_model not in ("pressure", "drag"):
@@ -208,6 +213,8 @@ class CoupledModel(MomentumLedger, BodyModel):
         self._removed = np.zeros(2)
         self._n_touched = 0
         self.sleeping_body_steps = 0
+        #: the frozen jams (None: no structure holds jams, or no cluster sub-steps)
+        self._freezer = self._jam_freezer()
         if self.one_dimensional:
             bodies.v[:] = 0.0
             bodies.omega[:] = 0.0
@@ -233,6 +240,17 @@ class CoupledModel(MomentumLedger, BodyModel):
         self._diag: FluidForces | None = None
         #: wall-clock seconds spent in each part of the steps so far
         self.phase_seconds = {"forces": 0.0, "counter_forces": 0.0, "flow": 0.0, "dem": 0.0}
+
+    def _jam_freezer(self):
+        """The :class:`flotsim.coupling.freeze.JamFreezer` of the ``jam_holders``, or None."""
+        held = [k for k in self.params.jam_holders if 0 <= k < self.structures.n]
+        if not held or not self.params.adaptive_substeps:
+            return None
+        from flotsim.coupling.freeze import JamFreezer
+
+        holding = np.zeros(self.structures.n, dtype=np.bool_)
+        holding[held] = True
+        return JamFreezer(self.bodies.n, holding, self.structures, self.walls)
 
     # ------------------------------------------------------------------ clock
     @property
@@ -389,9 +407,14 @@ class CoupledModel(MomentumLedger, BodyModel):
         was_active = b.active.copy()
         p_before = self._body_momenta()
         tops = (body_tops(self.flow, b, forces) if self.structures.has_levels else None)
+        freezer = self._freezer
+        still = None if freezer is None else freezer.before_step(forces.force,
+                                                                 forces.bed_load)
         report = advance(b, self.dem_params, forces.force, forces.torque, forces.bed_load, dt,
                          self.walls, self.structures, one_dimensional=self.one_dimensional,
-                         clusters=self.params.adaptive_substeps, body_top=tops)
+                         clusters=self.params.adaptive_substeps, body_top=tops, frozen=still)
+        if freezer is not None:
+            freezer.after_step(b, still, forces.force, forces.bed_load, report, dt)
         b.time = self.flow.time
         t4 = clock()
         ph = self.phase_seconds
@@ -446,6 +469,7 @@ class CoupledModel(MomentumLedger, BodyModel):
         state = dict(state)
         for gone in ("_boxes", "_reach"):  # the DEM's contact guard keeps these now
             state.pop(gone, None)
+        state.setdefault("_freezer", self._freezer)  # written before jams froze
         legacy = "_count" not in state
         if legacy:
             state.setdefault("_count", np.zeros_like(self._count))
@@ -532,6 +556,7 @@ class CoupledModel(MomentumLedger, BodyModel):
             "dem_contact_steps": self.contact_steps,
             "dem_max_substeps_per_step": self.max_substeps,
             "debris_sleeping_body_steps": self.sleeping_body_steps,
+            **({} if self._freezer is None else self._freezer.summary()),
             "debris_two_way": self.params.two_way,
             "debris_force_model": self.params.force_model,
             "debris_impulse_to_flow": ledger["impulse_received_by_flow"],

@@ -197,6 +197,7 @@ def advance(
     one_dimensional: bool = False,
     clusters: bool = False,
     body_top: ArrayLike | None = None,
+    frozen: NDArray[np.bool_] | None = None,
 ) -> StepReport:
     """Advance the bodies by ``dt`` under constant fluid forces, with contact sub-steps.
 
@@ -229,6 +230,13 @@ def advance(
         Level of each body's top (m): the edges of a structure with a level
         (:attr:`Structures.level`, a bridge deck's soffit) act only on bodies whose top
         reaches it.  None: 0 for every body.
+    frozen : ndarray of bool, shape (n,), optional
+        Bodies held still through the step (a frozen jam, :mod:`flotsim.coupling.freeze`):
+        they keep their state and contact history, are neither sub-stepped nor stepped,
+        and set no sub-step, unless an awake body may touch them in the step (they share a
+        contact cluster with it), which wakes them.  Updated in place: False for the bodies
+        woken.  Only with ``clusters``; when the step falls back to sub-stepping every body
+        (or without ``clusters``) every frozen body wakes.
 
     Returns
     -------
@@ -272,9 +280,11 @@ def advance(
     if clusters and n:
         report = _step_by_clusters(state, params, loads, dt, k_n, walls, structures, obstacles,
                                    edge_grid, law, history, events, one_dimensional,
-                                   was_active)  # fmt: skip
+                                   was_active, frozen)  # fmt: skip
         if report is not None:
             return report
+    if frozen is not None:
+        frozen[:] = False  # every body is sub-stepped: the frozen ones wake
     ws = workspace_for(state)
     kernel = substep_kernel(state)
     status, done, bad, current, ev_buf, ev_n, mov = kernel(
@@ -322,11 +332,28 @@ def _report(state: BodyState, dt: float, n_sub: int, dt_sub: float, k_n: float,
     )
 
 
+def _hold_frozen(label: NDArray[np.int64], frozen: NDArray[np.bool_],
+                 active: NDArray[np.bool_]) -> int:
+    """Wake the ``frozen`` bodies (in place) whose contact cluster (``label``) holds an awake
+    body, and take the others out of the clusters (label -1); the clusters left out."""
+    clustered = label >= 0
+    awake = clustered & active & ~frozen
+    reached = np.zeros(label.shape[0] + 1, dtype=np.bool_)
+    reached[label[awake]] = True
+    frozen &= ~reached[np.where(clustered, label, -1)]  # label -1: slot n, never reached
+    held = frozen & clustered
+    n_out = int(np.unique(label[held]).size)
+    label[held] = -1
+    return n_out
+
+
 def _step_by_clusters(state, params, loads, dt, k_n, walls, structures, obstacles, edge_grid,
-                      law, history, events, one_dimensional, was_active) -> StepReport | None:
+                      law, history, events, one_dimensional, was_active,
+                      frozen=None) -> StepReport | None:
     """The step of :func:`advance` sub-stepped per contact cluster, or None when the members
     of the clusters outran their travel bounds in :data:`CLUSTER_ATTEMPTS` tries (the state
-    is then unchanged)."""
+    is then unchanged).  ``frozen`` bodies stay out of the clusters and of the free step
+    (inactive for them), except those a cluster joins to an awake body (woken, in place)."""
     reach = state.half_length + state.radius
     caps = Capsules(state.x, state.y, reach, state.heading, state.half_length, state.radius,
                     state.axis_offset, state.active)  # fmt: skip
@@ -351,13 +378,23 @@ def _step_by_clusters(state, params, loads, dt, k_n, walls, structures, obstacle
                                                  structures.boxes, margin, state.hist_count,
                                                  state.hist_partner, state.event_count,
                                                  label)  # fmt: skip
+        still = None
+        if frozen is not None and frozen.any():
+            n_clusters -= _hold_frozen(label, frozen, state.active)
+            still = frozen & state.active
+            n_members -= int(np.count_nonzero(still))
+            state.active[still] = False  # held still: out of the groups and the free step
         members, group_start, group_n = cluster_groups(
             label, q, own, float(k_n), 2.0 * math.pi / params.steps_per_period, float(dt)
         )
-        status, bad, t_fail, n_over, travel, ev_buf, ev_n, mov, body_substeps = run_clusters(
-            sub, arrays, loads, obstacles, edge_grid, law, history, events, label, members,
-            group_start, group_n, move, margin, SERIAL_BELOW, float(dt),
-        )  # fmt: skip
+        try:
+            status, bad, t_fail, n_over, travel, ev_buf, ev_n, mov, body_substeps = (
+                run_clusters(sub, arrays, loads, obstacles, edge_grid, law, history, events,
+                             label, members, group_start, group_n, move, margin,
+                             SERIAL_BELOW, float(dt)))  # fmt: skip
+        finally:
+            if still is not None:
+                state.active[still] = True
         status = Status(status)
         if status != Status.OK:
             state.time = float(t_fail)

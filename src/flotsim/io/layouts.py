@@ -190,6 +190,10 @@ SUMMARY_KEYS = (
     Column("debris_momentum_ledger", "N s", "the terms that close the flow–body and the "
                                             "bodies' momentum balances, [x, y] each"),
     Column("debris_sleeping_body_steps", "", "body steps that skipped the exchange"),
+    Column("debris_frozen_body_steps", "", "body steps held still in a frozen jam (cases "
+                                           "with racks or bridges)"),
+    Column("debris_jam_freezes", "", "times a jam froze"),
+    Column("debris_jam_wakes", "", "times a frozen jam woke"),
     Column("debris_phase_seconds", "s", "wall time of flow, forces, counter_forces and dem"),
     Column("dem_substeps", "", "DEM sub-steps taken"),
     Column("dem_contact_steps", "", "flow steps with a contact"),
