@@ -1,17 +1,21 @@
 """Cost of a jam: 1,000 bodies held against a rack against 1,000 floating free (prints figures;
 not a test).
 
-    python benchmarks/bench_jam.py [BODIES] [STEPS] [REPEATS] [--settle S]
+    python benchmarks/bench_jam.py [BODIES] [STEPS] [REPEATS] [--settle S] [--unfrozen]
 
 A channel 120 m x 40 m in 0.5 m cells (19,200 cells) on a bed at +250 m, fed with 1.5 m^2/s
 through its west side and held at 1.5 m deep at its east side (about 1 m/s), with a rack of
-0.3 m bars at 1 m centres across it at x = 100 m (``[[racks]]``).  Two cases of the same
-flow, rack and bodies (discs of 0.3 m radius, 0.2 m thick, 500 kg/m^3):
+0.3 m bars at 0.8 m centres across it at x = 100 m (``[[racks]]``; gaps of 0.5 m, narrower
+than the discs).  Two cases of the same flow, rack and bodies (discs of 0.3 m radius, 0.2 m
+thick, 500 kg/m^3):
 
 * **held**: the discs packed on a lattice against the rack (touching each other and the
-  bars), where the flow pushes them: a jam from the first step;
-* **floating**: the same discs spread at twice the spacing upstream (x 5-75 m), drifting
-  with the flow and touching nothing over the timed steps.
+  bars), where the flow pushes them: a jam from the first step, which freezes once it rests
+  (:mod:`flotsim.coupling.freeze`, ``debris_model.freeze_jams``, default true);
+* **floating**: the same discs spread at twice the spacing upstream (front row at x = 60 m),
+  drifting with the flow and touching nothing over the timed steps.
+
+``--unfrozen`` adds the held case with ``freeze_jams = false`` (every jam sub-stepped).
 
 Each case is stepped ``S`` simulated seconds first (compilation, and the jam settles), then
 ``STEPS`` flow steps are timed, ``REPEATS`` times, the two cases interleaved so that a busy
@@ -56,9 +60,10 @@ name = "rack"
 start = [{rack}, 0.0]
 end = [{rack}, 40.0]
 bar_width = 0.3
-spacing = 1.0
+spacing = 0.8
 [debris_model]
 stiffness = 2.0e6
+freeze_jams = {freeze}
 {bodies}
 """
 
@@ -75,25 +80,28 @@ def _lattice(n: int, x1: float, spacing: float) -> tuple[np.ndarray, np.ndarray]
 
 
 def case_text(label: str, n: int) -> str:
-    """The case file of the ``held`` or ``floating`` case with ``n`` discs."""
-    if label == "held":
+    """The case file of the ``held``, ``unfrozen`` (held, ``freeze_jams = false``) or
+    ``floating`` case with ``n`` discs."""
+    if label in ("held", "unfrozen"):
         x, y = _lattice(n, RACK_X - 0.15 - RADIUS - 0.01, 2.0 * RADIUS + 0.005)
     else:
-        x, y = _lattice(n, 75.0, 4.0 * RADIUS)
+        x, y = _lattice(n, 60.0, 4.0 * RADIUS)
     bodies = "\n".join(
         f'[[debris]]\nname = "d{k}"\nshape = "disc"\nradius = {RADIUS}\nthickness = 0.2\n'
         f"density = 500.0\nx = {xk:.4f}\ny = {yk:.4f}\n"
         for k, (xk, yk) in enumerate(zip(x, y, strict=True)))
-    return _CASE.format(label=label, bed=BED, level=BED + 1.5, rack=RACK_X, bodies=bodies)
+    return _CASE.format(label=label, bed=BED, level=BED + 1.5, rack=RACK_X, bodies=bodies,
+                        freeze="false" if label == "unfrozen" else "true")
 
 
 def run_benchmark(n: int = 1000, steps: int = 20, repeats: int = 5,
-                  settle: float = 20.0) -> dict:
-    """Median seconds per step of each case, their DEM sub-steps and held counts."""
+                  settle: float = 20.0, unfrozen: bool = False) -> dict:
+    """Seconds per step of each case, their DEM sub-steps and held and frozen counts."""
     from flotsim.api import build_model
     from flotsim.case.load import loads
 
-    models = {label: build_model(loads(case_text(label, n))) for label in ("held", "floating")}
+    labels = ("held", "floating", "unfrozen") if unfrozen else ("held", "floating")
+    models = {label: build_model(loads(case_text(label, n))) for label in labels}
     for model in models.values():
         while model.time < settle:
             model.time_step(model.max_time_step(model.default_cfl))
@@ -113,6 +121,8 @@ def run_benchmark(n: int = 1000, steps: int = 20, repeats: int = 5,
         speed = np.hypot(b.u, b.v)[b.active]
         out[f"{label}_slow"] = int(np.sum(speed < 0.05))
         out[f"{label}_active"] = int(b.active.sum())
+        freezer = model._freezer
+        out[f"{label}_frozen"] = 0 if freezer is None else int(freezer.frozen.sum())
     return out
 
 
@@ -122,15 +132,17 @@ def main() -> None:
     ap.add_argument("steps", nargs="?", type=int, default=20)
     ap.add_argument("repeats", nargs="?", type=int, default=5)
     ap.add_argument("--settle", type=float, default=20.0, help="simulated seconds first")
+    ap.add_argument("--unfrozen", action="store_true",
+                    help="also the held case with freeze_jams = false")
     a = ap.parse_args()
-    r = run_benchmark(a.bodies, a.steps, a.repeats, a.settle)
+    r = run_benchmark(a.bodies, a.steps, a.repeats, a.settle, a.unfrozen)
     print("flotsim jam benchmark: bodies held at a rack against bodies floating free")
     print(f"  machine    {machine_description()}")
-    for label in ("held", "floating"):
+    for label in r["times"]:
         ms = ", ".join(f"{1e3 * s:.1f}" for s in r["times"][label])
         print(f"  {label:9s}  {ms} ms/step; {r['substeps'][label]:.1f} DEM sub-steps per "
               f"step; {r[f'{label}_slow']} of {r[f'{label}_active']} bodies slower than "
-              "0.05 m/s")
+              f"0.05 m/s, {r[f'{label}_frozen']} frozen")
     held = statistics.median(r["times"]["held"])
     free = statistics.median(r["times"]["floating"])
     print(f"  held / floating  {held / free:.2f} (median {1e3 * held:.1f} vs {1e3 * free:.1f} "

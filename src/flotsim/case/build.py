@@ -438,9 +438,8 @@ def build_dem_params(case: Case) -> DemParams:
 
 def build_coupling_params(case: Case) -> CouplingParams:
     """Flow-body coupling parameters (``[debris_model]``)."""
-    from flotsim.coupling.model import CouplingParams
-
     from flotsim.case.racks import jam_holders
+    from flotsim.coupling.model import CouplingParams
 
     dm = case.spec.debris_model
     return CouplingParams(beta=dm.beta, force_model=dm.force_model,

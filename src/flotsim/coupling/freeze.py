@@ -9,18 +9,22 @@ deactivation), with the force on the structure from the cluster's balance, as qu
 jam models do (the jam force equals the flow force on the accumulation, e.g. Schmocker &
 Hager 2013, Schalko et al. 2019).
 
-**Freezing.**  At the end of a step, a connected component of bodies in contact is frozen
-when
+**Freezing.**  At the end of a step, a contact cluster of the DEM (the bodies that may
+touch each other in the next step: :func:`flotsim.dem.kernels.contact_clusters`, with the
+travel bounds and margin of :func:`flotsim.dem.advance`) is frozen, whole, when
 
-* every member has been slower than :data:`FREEZE_SPEED` (``|w| + |omega| R``) for at least
-  :data:`FREEZE_TIME` s, is afloat (no bed load: bed friction would share the load) and
-  touches no body outside the component;
-* the component touches a *holding* structure (a rack's bar, a bridge's pier or deck) and
-  the obstacles it touches took a normal load in the step.
+* every member has drifted less than :data:`FREEZE_DRIFT` (``|c - c_a| + R |heading -
+  heading_a|`` from where its rest began) for at least :data:`FREEZE_TIME` s, and is afloat
+  (no bed load: bed friction would share the load);
+* it touches a *holding* structure (a rack's bar, a bridge's pier or deck) and the
+  obstacles it touches took a normal load in the step.
 
-Its velocities are set to zero (their momentum ``sum m w`` goes to the obstacles it
-touches, in the step's contact forces: the momentum ledger stays closed) and its net fluid
-force ``F_0 = sum f_i`` is kept.
+Freezing the DEM's cluster whole (bodies near it but not touching included) means the next
+step's clusters do not wake it at once.  The rest is tested on the drift, not on the
+velocity, which the contact oscillations of a stiff DEM jam keep at a few cm/s while the
+jam stands.  The frozen cluster's velocities are set to zero (their momentum ``sum m w``
+goes to the obstacles it touches, in the step's contact forces: the momentum ledger stays
+closed) and its net fluid force ``F_0 = sum f_i`` is kept.
 
 **While frozen** the members keep their position, contact history and open contacts, and
 still receive the flow force and give its opposite to the flow (two-way coupling, so the
@@ -46,7 +50,9 @@ contacts) when
 * an awake body may touch it within the step (it shares a contact cluster of the DEM with
   an awake body: a body hitting the jam).
 
-A woken cluster must rest :data:`FREEZE_TIME` s again before it freezes again.  Freezing acts
+A woken cluster must rest :data:`FREEZE_TIME` s again before it freezes again.  A frozen
+jam under a bridge deck does not see the soffit's contact come and go with the level; the
+force test wakes it when the level changes its flow force.  Freezing acts
 only on cases with racks or bridges and ``debris_model.freeze_jams`` (default true); other
 runs are untouched, bit for bit.  An open contact of a frozen body keeps its start, peak and
 impulse of the sub-stepped part (``impacts.csv``).
