@@ -225,6 +225,8 @@ class JamFreezer:
         qualify (module docstring); their stopped momentum goes into ``report``'s contact
         forces."""
         awake = bodies.active & ~self.frozen
+        if not awake.any():
+            return
         moved = awake & (self._drift(bodies) > FREEZE_DRIFT)
         self._anchor(bodies, moved)
         self.rest[awake & ~moved] += dt
