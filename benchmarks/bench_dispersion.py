@@ -1,14 +1,20 @@
 """Cost of the SGN dispersive correction against the hydrostatic step (prints figures).
 
-    python benchmarks/bench_dispersion.py [CELLS ...] [--steps N] [--amg sa|rs]
+    python benchmarks/bench_dispersion.py [CELLS ...] [--steps N] [--amg sa|rs] [--rtol R]
 
 For each size (default 1e5 and 1e6 cells) a 2D basin twice as long as wide, 1 m deep
-offshore, on a 1:50 slope rising to the east (bed at +250 m) with a Gaussian hump of water
-(0.1 m, 4 m wide at 1e5 cells, scaled with the grid) is stepped with ``dispersion = "none"``
-and with ``"sgn"`` from the same state, each for ``N`` steps after one warm-up step
-(compilation, the first hierarchy).  Printed per step: the hydrostatic step, the correction's
-assembly (flags, matrix, right-hand side, update), its solve, the BiCGSTAB iterations per solve
-and the multigrid hierarchies built, and the ratio (hydrostatic + correction) / hydrostatic.
+offshore, on a 1:50 slope rising to the east (bed at +250 m; at 1e6 cells its last 15 % are
+dry) with a Gaussian hump of water (0.1 m, 4 m wide at 1e5 cells, scaled with the grid) is
+stepped with ``dispersion = "none"`` and with ``"sgn"`` from the same state, each for ``N``
+steps after one warm-up step (compilation, the first hierarchy).  Printed per step: the
+hydrostatic step, the SGN step, the correction's assembly (flags, matrix, right-hand side,
+update) and its solve (with the solve's share of the SGN step), the BiCGSTAB iterations per
+solve and the multigrid hierarchies built, and the ratio SGN step / hydrostatic step.  Then
+the floor of the solve: one product with the matrix, one V-cycle of the preconditioner, one
+hierarchy build, each against the hydrostatic step (the best of a few runs).
+
+Run it on a quiet machine: the compiled kernels run in threads (``NUMBA_NUM_THREADS``) that a
+busy machine slows far more than the solver's one thread.
 """
 
 from __future__ import annotations
@@ -20,7 +26,7 @@ import numpy as np
 
 from flotsim.grid import Grid
 from flotsim.swe.dispersion import DispersionParameters
-from flotsim.swe.dispersion.operator import SGNSolver
+from flotsim.swe.dispersion.operator import SGNSolver, VCycle, _one_blas_thread
 from flotsim.swe.model import ShallowWaterModel, SWEParameters
 
 
@@ -39,9 +45,40 @@ def basin(cells: int, dispersion: DispersionParameters | None) -> ShallowWaterMo
     return model
 
 
-def measure(cells: int, steps: int) -> None:
+def best_of(func, runs: int = 5) -> float:
+    """The shortest of ``runs`` calls of ``func()`` (s)."""
+    out = np.inf
+    for _ in range(runs):
+        t = time.perf_counter()
+        func()
+        out = min(out, time.perf_counter() - t)
+    return out
+
+
+def floor(sgn: ShallowWaterModel, t_hydro: float) -> None:
+    """One matrix product, one V-cycle, one hierarchy build of the last system, printed
+    against the hydrostatic step ``t_hydro`` (s)."""
+    d = sgn._dispersion
+    s = d.solver
+    a, b = d._matrix, d._matrix @ d.solution
+    with _one_blas_thread():
+        t_mv = best_of(lambda: a @ b)
+        t_build = best_of(lambda: s._build(a), 1)
+        m = VCycle(s._hierarchy)
+        t_v = best_of(lambda: m @ b)
+    ml = s._hierarchy
+    print(f"    floor: one product with the matrix {1e3 * t_mv:.2f} ms "
+          f"({t_mv / t_hydro:.2f} hydrostatic steps), one V-cycle {1e3 * t_v:.2f} ms "
+          f"({t_v / t_hydro:.2f}), one hierarchy build {1e3 * t_build:.0f} ms "
+          f"({t_build / t_hydro:.1f}); {len(ml.levels)} levels, operator complexity "
+          f"{ml.operator_complexity():.2f}; {a.shape[0]:,d} unknowns, "
+          f"{int(np.count_nonzero(d.active)):,d} active cells")
+
+
+def measure(cells: int, steps: int, parameters: DispersionParameters) -> None:
+    """Print the figures of one size (see the module docstring)."""
     hydro = basin(cells, None)
-    sgn = basin(cells, DispersionParameters())
+    sgn = basin(cells, parameters)
     dt = 0.5 * hydro.max_time_step(0.9)
     for m in (hydro, sgn):
         m.time_step(dt)  # compile, first hierarchy
@@ -58,11 +95,13 @@ def measure(cells: int, steps: int) -> None:
         sgn.time_step(dt)
     t_sgn = (time.perf_counter() - t) / steps
     solves = max(s.solves - solves0, 1)
+    t_solve = d.seconds["solve"] / steps
     print(f"{hydro.grid.cells:>9,d} cells: hydrostatic {1e3 * t_hydro:8.2f} ms/step; "
           f"SGN step {1e3 * t_sgn:8.2f} ms (assembly {1e3 * d.seconds['assemble'] / steps:.2f}"
-          f" ms, solve {1e3 * d.seconds['solve'] / steps:.2f} ms, "
+          f" ms, solve {1e3 * t_solve:.2f} ms = {t_solve / t_sgn:.0%} of the step, "
           f"{(s.iterations - its0) / solves:.1f} BiCGSTAB iterations a solve, "
           f"{s.builds - builds0} hierarchies in {steps} steps); ratio {t_sgn / t_hydro:.2f}")
+    floor(sgn, best_of(lambda: hydro.time_step(dt), 3))
 
 
 def main() -> None:
@@ -71,11 +110,15 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--amg", choices=("sa", "rs"), default=None,
                     help="multigrid of the preconditioner (default: the solver's)")
+    ap.add_argument("--rtol", type=float, default=None,
+                    help="relative residual of the solves (default: DispersionParameters')")
     args = ap.parse_args()
     if args.amg:
         SGNSolver.amg = args.amg
+    parameters = DispersionParameters() if args.rtol is None else DispersionParameters(
+        rtol=args.rtol)
     for cells in args.cells:
-        measure(int(cells), args.steps)
+        measure(int(cells), args.steps, parameters)
 
 
 if __name__ == "__main__":

@@ -76,7 +76,9 @@ def test_the_correction_changes_momentum_only_and_mass_is_exact():
 
 def _plane_wave(direction: str, end: float = 1.5) -> np.ndarray:
     """The exact SGN solitary wave (alpha = 1) after ``end`` s, along x in 1D or in 2D
-    along x or y (six cells across, walls), bed +250 m: the level along the wave."""
+    along x or y (six cells across, walls), bed +250 m: the level along the wave (the 2D
+    solves to a relative residual of 1e-6, a tenth of the default, so that the comparison
+    bounds the operator's difference from the 1D one, not the solver's tolerance)."""
     a, h0, bed, dx = 0.1, 1.0, 250.0, 0.2
     if direction == "1d":
         grid = Grid(-20.0, 20.0, 0.0, 1.0, dx, one_dimensional=True)
@@ -85,7 +87,7 @@ def _plane_wave(direction: str, end: float = 1.5) -> np.ndarray:
     else:
         grid = Grid(0.0, 6 * dx, -20.0, 20.0, dx)
     params = SWEParameters(limiter="mc", scheme="split",
-                           dispersion=DispersionParameters(alpha=1.0))
+                           dispersion=DispersionParameters(alpha=1.0, rtol=1e-6))
     model = ShallowWaterModel(grid, np.full((grid.ny, grid.nx), bed), params)
     along = grid.y if direction == "y" else grid.x
     eta, u, _ = sgn_solitary_wave(along, a, h0)

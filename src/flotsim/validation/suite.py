@@ -12,7 +12,14 @@ from pathlib import Path
 
 from flotsim.errors import UserError
 from flotsim.io.outdir import prepare_output_dir
-from flotsim.validation import analytic, impacts, measured, nested, nthmp  # noqa: F401
+from flotsim.validation import (  # noqa: F401
+    analytic,
+    impacts,
+    measured,
+    nested,
+    nthmp,
+    nthmp_dispersion,
+)
 from flotsim.validation.core import CASES, Context, Metric, default_data_dir
 
 

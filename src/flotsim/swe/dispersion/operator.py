@@ -8,19 +8,30 @@ data at precomputed positions.
 **Solver.**  In 1D the system is tridiagonal and is solved exactly (LAPACK's banded solver
 through :func:`scipy.linalg.solve_banded`).  In 2D (a non-symmetric system) it is solved by
 BiCGSTAB (:func:`scipy.sparse.linalg.bicgstab`) preconditioned by one V-cycle of a classical
-(Ruge-Stueben) algebraic multigrid hierarchy (:func:`pyamg.ruge_stuben_solver`), started from
-the previous step's solution.  On a 2D wave over a slope (40,000 unknowns) this took 4
-iterations a solve against 10 for restarted GMRES with the same preconditioner, and
-Ruge-Stueben's hierarchy built 20 times faster than smoothed aggregation's and preconditioned
-better (11 against 18 GMRES iterations).
+(Ruge-Stueben) algebraic multigrid hierarchy (:func:`pyamg.ruge_stuben_solver`, its default
+symmetric Gauss-Seidel smoothing), started from the previous step's solution.  On a 2D wave
+over a slope (40,000 unknowns) this took 4 iterations a solve against 10 for restarted GMRES
+with the same preconditioner, and Ruge-Stueben's hierarchy built 20 times faster than smoothed
+aggregation's and preconditioned better (11 against 18 GMRES iterations; at 200,000 unknowns,
+10 against 5 BiCGSTAB iterations).
 
-The hierarchy is built from the matrix of one step and kept for
-:attr:`SGNSolver.rebuild_steps` steps (the depths, and so the matrix, change little from step
-to step; the Krylov solver still solves the current matrix, the old hierarchy only
-preconditions it), or until a solve takes more than :attr:`SGNSolver.rebuild_iterations`
-iterations.  Should BiCGSTAB fail (over bed slopes far steeper than the equations assume the
-discrete operator is not definite), the step's system is solved directly (SuperLU,
-:func:`scipy.sparse.linalg.spsolve`) and counted in :attr:`SGNSolver.direct_solves`.
+The V-cycle is :class:`VCycle`: pyamg's levels, smoothers and coarse solver, cycled once from
+a zero guess.  pyamg's own ``aspreconditioner`` runs the same cycle but also computes the
+residual norm before and after it (two more products with the fine matrix, which only a
+stand-alone multigrid solver needs): about 15 % of each application.
+
+The hierarchy is built from the matrix of one step and kept while it preconditions well (the
+depths, and so the matrix, change little from step to step; the Krylov solver still solves the
+current matrix, the old hierarchy only preconditions it): it is renewed when the solves it
+preconditions have together taken :attr:`SGNSolver.rebuild_excess` iterations more than the
+fewest one of them took (a build costs about as much as that many iterations), when a solve
+takes more than :attr:`SGNSolver.rebuild_iterations`, and after
+:attr:`SGNSolver.rebuild_steps` steps.
+The rule counts iterations, not seconds, so a run restarted from a checkpoint renews its
+hierarchies at the same steps as the run that went on.  Should BiCGSTAB fail (over bed slopes
+far steeper than the equations assume the discrete operator is not definite), the step's
+system is solved directly (SuperLU, :func:`scipy.sparse.linalg.spsolve`) and counted in
+:attr:`SGNSolver.direct_solves`.
 
 **One BLAS thread.**  The Krylov solver's vector operations (dots, norms) run on NumPy's
 BLAS, whose threads spin against the compiled kernels' threads: on a busy machine a dot of
@@ -28,9 +39,11 @@ BLAS, whose threads spin against the compiled kernels' threads: on a busy machin
 (:mod:`threadpoolctl`), which made a Monai step (6,000 cells) 7 times faster.
 
 **Tolerance.**  The unknown is the dispersive acceleration itself, so the relative residual
-``rtol`` (default 1e-6) bounds the relative error of the dispersive correction, a small
-fraction of the step's truncation error (the correction is itself O((kh)^2) of the pressure
-gradient).
+``rtol`` (default 1e-5, :class:`~flotsim.swe.dispersion.parameters.DispersionParameters`)
+bounds the relative error of the dispersive correction: measured on 200,000 unknowns, the
+error of the solution against a solve to 1e-10 was 0.6 to 0.9 times the relative residual
+(the multigrid preconditions well), so 1e-5 leaves an error of about 1e-5 of the correction, far
+below the scheme's own (the solitary wave's 5e-4 of its height at ten cells a depth).
 """
 
 from __future__ import annotations
@@ -131,6 +144,37 @@ def tridiagonal_bands(data: np.ndarray, pos: np.ndarray) -> np.ndarray:
     return ab
 
 
+class VCycle(spla.LinearOperator):
+    """One V-cycle of a pyamg hierarchy from a zero guess, as a preconditioner (see the
+    module docstring): pyamg's smoothers, restriction, prolongation and coarse solver.
+
+    Parameters
+    ----------
+    hierarchy : pyamg.multilevel.MultilevelSolver
+        The hierarchy (its finest matrix has the system's shape).
+    """
+
+    def __init__(self, hierarchy):
+        a = hierarchy.levels[0].A
+        super().__init__(dtype=a.dtype, shape=a.shape)
+        self.hierarchy = hierarchy
+
+    def _matvec(self, b: np.ndarray) -> np.ndarray:
+        return self._cycle(0, np.ravel(b))
+
+    def _cycle(self, level: int, b: np.ndarray) -> np.ndarray:
+        """The cycle's correction ``x ~ A_level^-1 b`` on ``level`` (recursive)."""
+        levels = self.hierarchy.levels
+        a = levels[level].A
+        if level == len(levels) - 1:
+            return np.asarray(self.hierarchy.coarse_solver(a, b)).ravel()
+        x = np.zeros_like(b)
+        levels[level].presmoother(a, x, b)
+        x += levels[level].P @ self._cycle(level + 1, levels[level].R @ (b - a @ x))
+        levels[level].postsmoother(a, x, b)
+        return x
+
+
 class SGNSolver:
     """Solves the SGN systems of one model, step after step (see the module docstring).
 
@@ -144,18 +188,24 @@ class SGNSolver:
 
     #: the multigrid: ``"rs"`` (classical Ruge-Stueben) or ``"sa"`` (smoothed aggregation)
     amg = "rs"
-    #: steps a multigrid hierarchy is kept
-    rebuild_steps = 50
+    #: steps a multigrid hierarchy is kept at most
+    rebuild_steps = 400
     #: a solve taking more iterations renews the hierarchy for the next step
     rebuild_iterations = 12
+    #: iterations beyond its fewest a solve, summed over its solves, that renew a hierarchy
+    #: (at 200,000 unknowns a build cost as much as 6 to 9 BiCGSTAB iterations, measured)
+    rebuild_excess = 8
     #: iteration limit of a solve
     maxiter = 200
 
-    def __init__(self, two_d: bool, rtol: float = 1e-6):
+    def __init__(self, two_d: bool, rtol: float = 1e-5):
         self.two_d = two_d
         self.rtol = rtol
         self._hierarchy = None
         self._age = 0
+        #: the fewest iterations a solve took with the hierarchy, and those beyond them since
+        self._fewest = 0
+        self._excess = 0
         #: solves made, BiCGSTAB iterations, hierarchies built (for reports and benchmarks)
         self.solves = 0
         self.iterations = 0
@@ -186,14 +236,21 @@ class SGNSolver:
                 x, more, info = self._krylov(a, b, x0)
                 its += more
         self._age += 1
-        if its > self.rebuild_iterations:
-            self._hierarchy = None
+        self._note(its)
         if info != 0:  # it failed (an indefinite matrix over very steep terrain)
             self.direct_solves += 1
             x = spla.spsolve(a.tocsc(), b)
         if not np.all(np.isfinite(x)):
             raise BlowUpError("the dispersive (SGN) solve gave a non-finite solution")
         return x
+
+    def _note(self, its: int) -> None:
+        """Count a solve's iterations against the hierarchy; drop it when it no longer pays
+        (see the module docstring)."""
+        self._fewest = its if self._age == 1 else min(self._fewest, its)
+        self._excess += its - self._fewest
+        if its > self.rebuild_iterations or self._excess >= self.rebuild_excess:
+            self._hierarchy = None
 
     def _build(self, a: sp.csr_matrix) -> None:
         """A new hierarchy from ``a``.  pyamg estimates spectral radii from random vectors
@@ -210,6 +267,7 @@ class SGNSolver:
         finally:
             np.random.set_state(saved)  # noqa: NPY002
         self._age = 0
+        self._excess = 0
         self.builds += 1
 
     def _krylov(self, a, b, x0) -> tuple[np.ndarray, int, int]:
@@ -219,7 +277,7 @@ class SGNSolver:
         def tick(_):
             count[0] += 1
 
-        m = self._hierarchy.aspreconditioner(cycle="V")
+        m = VCycle(self._hierarchy)
         x, info = spla.bicgstab(a, b, x0=x0, rtol=self.rtol, atol=0.0, maxiter=self.maxiter,
                                 M=m, callback=tick)
         self.iterations += count[0]

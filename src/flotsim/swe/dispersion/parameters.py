@@ -39,7 +39,7 @@ class DispersionParameters:
     alpha: float = DEFAULT_ALPHA
     off_depth: float = 0.01
     breaking_slope: float = 0.577
-    rtol: float = 1e-6
+    rtol: float = 1e-5
 
     def __post_init__(self):
         if not 0.0 < self.alpha <= ALPHA_MAX:
