@@ -5,13 +5,17 @@
 ``dispersion = "none"`` and with ``"sgn"`` (the defaults: alpha = 1.153,
 ``dispersion_off_depth`` = 0.01 m, ``breaking_criterion`` = 0.577), and judges both by the
 single-grid thresholds (gauges 5, 7, 9 and the run-up): each metric of the hydrostatic run is
-followed by the same metric of the dispersive run.  The last metric is the cost: the wall time
-of a dispersive step against a hydrostatic one.
+followed by the same metric of the dispersive run.  The last metric is the solve's cost: its
+BiCGSTAB iterations a solve (deterministic), with the wall times of a step of each run in its
+label (a shared machine's are noisy).
 
 The grid is the data's 1.4 cm bed averaged over 2 x 2 cells (2.8 cm, 24,000 cells; the
 ``monai`` case runs the 1.4 cm grid): the pair then costs about as much as the one 1.4 cm
-hydrostatic run.  ``benchmarks/nthmp_dispersion.py`` runs the same pair at any coarsening,
-and Seaside's.
+hydrostatic run.  On this grid the run-up of both runs (6.6 cm) falls short of the measured
+8-10 cm, which the 1.4 cm grid reaches (9.3 cm), and the dispersive run's crest at gauge 7 is
+15 % higher than measured (the hydrostatic run's 7 %): the case reports these as failed, as
+the single-grid thresholds judge them.  ``benchmarks/nthmp_dispersion.py`` runs the same pair
+at any coarsening, and Seaside's.
 """
 
 from __future__ import annotations
@@ -23,7 +27,6 @@ from flotsim.swe.dispersion import DispersionParameters
 from flotsim.validation.core import Context, Metric, validation_case
 from flotsim.validation.nthmp import (
     MONAI,
-    MonaiResult,
     monai_gauge_figure,
     monai_metrics,
     monai_model,
@@ -33,11 +36,9 @@ from flotsim.validation.nthmp import (
 NAME = "monai_dispersion"
 #: data cells per cell of the pair's grid (2: 2.8 cm)
 COARSEN = 2
-#: bound of the dispersive step's wall time over the hydrostatic step's on this grid (with
-#: the wet/dry fronts and the sloping valley the solve takes 3-5 iterations; 5 to 15 times
-#: measured on a shared 2-core machine); a bound that only a broken solver (no convergence,
-#: a hierarchy rebuilt every step) exceeds
-MONAI_COST_MAX = 40.0
+#: bound of the BiCGSTAB iterations a solve of the dispersive run (1.15 measured on the
+#: 5.6 cm grid, at most 2 a solve): a stale hierarchy or a solver that converges badly exceeds it
+MONAI_ITERATIONS_MAX = 4.0
 
 
 def _warm_up(folder: Path) -> None:
@@ -48,17 +49,22 @@ def _warm_up(folder: Path) -> None:
         model.time_step(model.max_time_step(model.default_cfl))
 
 
-def run_pair(folder: Path, coarsen: int = COARSEN) -> dict[str, tuple[MonaiResult, float]]:
-    """The hydrostatic (``"none"``) and the dispersive (``"sgn"``) runs: result, seconds."""
+def run_pair(folder: Path, coarsen: int = COARSEN) -> dict:
+    """The hydrostatic (``"none"``) and the dispersive (``"sgn"``) runs, each ``(result,
+    seconds)``, and ``"solves"``, ``"iterations"``, ``"builds"``: the dispersive run's solver
+    counts."""
     runs = {}
     for key, dispersion in (("none", None), ("sgn", DispersionParameters())):
+        model = monai_model(folder, coarsen, dispersion=dispersion)
         t0 = time.perf_counter()
-        res = run_monai(folder, model=monai_model(folder, coarsen, dispersion=dispersion))
+        res = run_monai(folder, model=model)
         runs[key] = (res, time.perf_counter() - t0)
+    solver = model._dispersion.solver
+    runs.update(solves=solver.solves, iterations=solver.iterations, builds=solver.builds)
     return runs
 
 
-def pair_metrics(runs: dict[str, tuple[MonaiResult, float]], folder: Path) -> list[Metric]:
+def pair_metrics(runs: dict, folder: Path) -> list[Metric]:
     """Each Monai metric of the hydrostatic run, then the dispersive run's, then the cost."""
     (off, t_off), (on, t_on) = runs["none"], runs["sgn"]
     out = []
@@ -67,9 +73,11 @@ def pair_metrics(runs: dict[str, tuple[MonaiResult, float]], folder: Path) -> li
             out.append(Metric(NAME, f"dispersion {key}: {m.metric}", m.value, m.threshold,
                               m.comparison, m.units))
     per_off, per_on = t_off / off.steps, t_on / on.steps
-    out.append(Metric(NAME, f"wall time of a step, sgn ({1e3 * per_on:.1f} ms, {on.steps} "
-                      f"steps) / none ({1e3 * per_off:.1f} ms, {off.steps} steps)",
-                      per_on / per_off, MONAI_COST_MAX))
+    solves = max(runs["solves"], 1)
+    out.append(Metric(NAME, f"BiCGSTAB iterations a solve ({runs['solves']} solves, "
+                      f"{runs['builds']} hierarchies); a step {1e3 * per_on:.1f} ms with sgn, "
+                      f"{1e3 * per_off:.1f} ms without ({per_on / per_off:.1f} x)",
+                      runs["iterations"] / solves, MONAI_ITERATIONS_MAX))
     return out
 
 
