@@ -39,7 +39,8 @@ def test_the_v_cycle_is_pyamgs():
 
 def test_the_solution_meets_its_tolerance_and_its_error_is_of_that_order():
     """Relative residual <= rtol; the error against a solve to 1e-12 within 10 rtol
-    (measured on 200,000 unknowns: 0.6 to 0.9 rtol)."""
+    (measured: 3.1, 2.1, 2.8 rtol at 1e-4, 1e-5, 1e-6 here; 0.55 to 0.8 rtol on the
+    200,000 unknowns of benchmarks/bench_dispersion.py)."""
     a, b = _system()
     exact = spla.spsolve(a.tocsc(), b)
     for rtol in (1e-4, 1e-5, 1e-6):

@@ -41,8 +41,8 @@ BLAS, whose threads spin against the compiled kernels' threads: on a busy machin
 **Tolerance.**  The unknown is the dispersive acceleration itself, so the relative residual
 ``rtol`` (default 1e-5, :class:`~flotsim.swe.dispersion.parameters.DispersionParameters`)
 bounds the relative error of the dispersive correction: measured on 200,000 unknowns, the
-error of the solution against a solve to 1e-10 was 0.6 to 0.9 times the relative residual
-(the multigrid preconditions well), so 1e-5 leaves an error of about 1e-5 of the correction, far
+error of the solution against a solve to 1e-10 was 0.55 to 0.8 times rtol
+(2 to 4 times on 4,000 unknowns), so 1e-5 leaves an error of a few 1e-5 of the correction, far
 below the scheme's own (the solitary wave's 5e-4 of its height at ten cells a depth).
 """
 
