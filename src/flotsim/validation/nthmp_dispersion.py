@@ -36,8 +36,8 @@ from flotsim.validation.nthmp import (
 NAME = "monai_dispersion"
 #: data cells per cell of the pair's grid (2: 2.8 cm)
 COARSEN = 2
-#: bound of the BiCGSTAB iterations a solve of the dispersive run (1.15 measured on the
-#: 5.6 cm grid, at most 2 a solve): a stale hierarchy or a solver that converges badly exceeds it
+#: bound of the BiCGSTAB iterations a solve of the dispersive run (measured: 1.46 on this
+#: grid, 1.15 on the 5.6 cm one): a stale hierarchy or a solver that converges badly exceeds it
 MONAI_ITERATIONS_MAX = 4.0
 
 
