@@ -1,0 +1,97 @@
+"""The Monai valley (NTHMP BP7) with the SGN dispersion off and on, side by side (issue 33).
+
+``flotsim validate --only monai_dispersion`` runs the validation set-up of
+:func:`flotsim.validation.nthmp.monai_model` twice on the same grid, with
+``dispersion = "none"`` and with ``"sgn"`` (the defaults: alpha = 1.153,
+``dispersion_off_depth`` = 0.01 m, ``breaking_criterion`` = 0.577), and judges both by the
+single-grid thresholds (gauges 5, 7, 9 and the run-up): each metric of the hydrostatic run is
+followed by the same metric of the dispersive run.  The last metric is the solve's cost: its
+BiCGSTAB iterations a solve (deterministic), with the wall times of a step of each run in its
+label (a shared machine's are noisy).
+
+The grid is the data's 1.4 cm bed averaged over 2 x 2 cells (2.8 cm, 24,000 cells; the
+``monai`` case runs the 1.4 cm grid): the pair then costs about as much as the one 1.4 cm
+hydrostatic run.  On this grid the run-up of both runs (6.6 cm) falls short of the measured
+8-10 cm, which the 1.4 cm grid reaches (9.3 cm), and the dispersive run's crest at gauge 7 is
+15 % higher than measured (the hydrostatic run's 7 %): the case reports these as failed, as
+the single-grid thresholds judge them.  ``benchmarks/nthmp_dispersion.py`` runs the same pair
+at any coarsening, and Seaside's.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from flotsim.swe.dispersion import DispersionParameters
+from flotsim.validation.core import Context, Metric, validation_case
+from flotsim.validation.nthmp import (
+    MONAI,
+    monai_gauge_figure,
+    monai_metrics,
+    monai_model,
+    run_monai,
+)
+
+NAME = "monai_dispersion"
+#: data cells per cell of the pair's grid (2: 2.8 cm)
+COARSEN = 2
+#: bound of the BiCGSTAB iterations a solve of the dispersive run (measured: 1.46 on this
+#: grid, 1.15 on the 5.6 cm one): a stale hierarchy or a solver that converges badly exceeds it
+MONAI_ITERATIONS_MAX = 4.0
+
+
+def _warm_up(folder: Path) -> None:
+    """A few steps of a coarse dispersive Monai model: the first run in a process compiles
+    the kernels (seconds), which would count against whichever run is timed first."""
+    model = monai_model(folder, coarsen=8, dispersion=DispersionParameters())
+    for _ in range(3):
+        model.time_step(model.max_time_step(model.default_cfl))
+
+
+def run_pair(folder: Path, coarsen: int = COARSEN) -> dict:
+    """The hydrostatic (``"none"``) and the dispersive (``"sgn"``) runs, each ``(result,
+    seconds)``, and ``"solves"``, ``"iterations"``, ``"builds"``: the dispersive run's solver
+    counts."""
+    runs = {}
+    for key, dispersion in (("none", None), ("sgn", DispersionParameters())):
+        model = monai_model(folder, coarsen, dispersion=dispersion)
+        t0 = time.perf_counter()
+        res = run_monai(folder, model=model)
+        runs[key] = (res, time.perf_counter() - t0)
+    solver = model._dispersion.solver
+    runs.update(solves=solver.solves, iterations=solver.iterations, builds=solver.builds)
+    return runs
+
+
+def pair_metrics(runs: dict, folder: Path) -> list[Metric]:
+    """Each Monai metric of the hydrostatic run, then the dispersive run's, then the cost."""
+    (off, t_off), (on, t_on) = runs["none"], runs["sgn"]
+    out = []
+    for a, b in zip(monai_metrics(off, folder), monai_metrics(on, folder), strict=True):
+        for m, key in ((a, "none"), (b, "sgn")):
+            out.append(Metric(NAME, f"dispersion {key}: {m.metric}", m.value, m.threshold,
+                              m.comparison, m.units))
+    per_off, per_on = t_off / off.steps, t_on / on.steps
+    solves = max(runs["solves"], 1)
+    out.append(Metric(NAME, f"BiCGSTAB iterations a solve ({runs['solves']} solves, "
+                      f"{runs['builds']} hierarchies); a step {1e3 * per_on:.1f} ms with sgn, "
+                      f"{1e3 * per_off:.1f} ms without ({per_on / per_off:.1f} x)",
+                      runs["iterations"] / solves, MONAI_ITERATIONS_MAX))
+    return out
+
+
+@validation_case(NAME, "Monai valley (NTHMP BP7) on a 2.8 cm grid with the SGN dispersion off "
+                 "and on, side by side: gauges 5, 7, 9, the run-up and the cost", data=MONAI)
+def monai_dispersion_case(ctx: Context) -> list[Metric]:
+    folder = ctx.data_folder(MONAI)
+    _warm_up(folder)
+    runs = run_pair(folder)
+    if ctx.plotting:
+        fig = monai_gauge_figure(folder, [("dispersion none", runs["none"][0], "C0-"),
+                                          ("dispersion sgn", runs["sgn"][0], "C3--")])
+        fig.suptitle(f"Monai valley, 2.8 cm grid: run-up {100 * runs['none'][0].runup:.2f} cm "
+                     f"(none), {100 * runs['sgn'][0].runup:.2f} cm (sgn)")
+        fig.tight_layout()
+        ctx.save(fig, f"{NAME}.png")
+    return pair_metrics(runs, folder)
