@@ -25,9 +25,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-# Every invocation compiles the kernels afresh into a private cache, so that a golden never
-# depends on what an earlier session left in the shared cache (flotsim._linking makes code
-# loaded from the cache the code compiled, but a cache written before it was not).
+# Every invocation compiles the kernels afresh into a private cache: code loaded from Numba's
+# cache can differ in the last bits from code compiled in the process (LLVM inlines and
+# contracts across functions differently), and the chaotic coupled run amplifies that.
 _CACHE = tempfile.mkdtemp(prefix="flotsim-golden-")
 os.environ["NUMBA_CACHE_DIR"] = _CACHE
 atexit.register(shutil.rmtree, _CACHE, True)

@@ -33,8 +33,7 @@ directory is therefore named by a hash of every kernel source file of the packag
 (:func:`kernel_digest`); any edit of any kernel selects a fresh cache, so kernels can live in
 small files by concern.  For an installed release the hash never changes.  The root is
 ``$NUMBA_CACHE_DIR`` or ``~/.cache/flotsim``; folders of other hashes unused for 14 days are
-removed.  A kernel loaded from the cache is loaded after the functions it calls
-(:mod:`flotsim._linking`), so a warm run executes the code a cold run compiled.
+removed.
 
 **Rules for kernels that take bundles** (flat ``typing.NamedTuple``\\ s of arrays and numbers):
 a ``parallel=True`` function touches no array through a tuple — writes through a tuple inside
@@ -55,8 +54,6 @@ from pathlib import Path
 import numba
 from llvmlite import binding as llvm
 from numba import njit
-
-from flotsim import _linking
 
 __all__ = ["FAST", "HOT", "INLINE", "MAX", "POINT", "cache_dir", "kernel_digest",
            "serial_twin"]
@@ -137,4 +134,3 @@ def serial_twin(dispatcher, name: str):
 
 _configure_cache()
 _enable_alias_checks()
-_linking.install()

@@ -16,8 +16,9 @@ step, and the debris' forces, contacts and sub-steps), and before the first step
 the on-disk cache.  Each child runs one step of its group on its own copy of the model (the
 parent's state is untouched), which compiles the group's kernels into the cache, and exits;
 the parent then loads them from there.  On two cores the default case compiles in about half
-the time.  (A cold run and a warm run execute the same code either way:
-:mod:`flotsim._linking`.)  It is done only where it is safe: on Linux, from the main thread of a
+the time.  A cold run so runs exactly the code a warm run loads (code compiled in the same
+process can differ from code loaded from the cache in the last bits, see
+:mod:`flotsim._jit`).  It is done only where it is safe: on Linux, from the main thread of a
 process whose Numba thread pool has not started, with at least two cores free
 (``FLOTSIM_COMPILE_JOBS`` caps the processes; ``1`` compiles in the process itself, as
 before).  A child that fails costs nothing but time: whatever it did not compile, the parent

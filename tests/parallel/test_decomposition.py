@@ -7,6 +7,7 @@ import pytest
 
 from flotsim.errors import CaseError
 from flotsim.parallel import (
+    COLUMN_ALIGN,
     HALO_COLUMNS,
     HALO_ROWS,
     choose_process_grid,
@@ -44,6 +45,7 @@ def test_blocks_tile_the_grid_and_their_windows_hold_the_halo():
         assert b.rank == b.iy * 3 + b.ix
         assert owner[b.rows[0]:b.rows[1], b.cols[0]:b.cols[1]].max() == -1  # no overlap
         owner[b.rows[0]:b.rows[1], b.cols[0]:b.cols[1]] = b.rank
+        assert b.cols[0] % COLUMN_ALIGN == 0 and b.window_cols[0] % COLUMN_ALIGN == 0
         for own, win, n, halo in ((b.cols, b.window_cols, 300, HALO_COLUMNS),
                                   (b.rows, b.window_rows, 90, HALO_ROWS)):
             assert win[0] == max(own[0] - halo, 0) and win[1] == min(own[1] + halo, n)
@@ -52,20 +54,18 @@ def test_blocks_tile_the_grid_and_their_windows_hold_the_halo():
     assert 1.0 <= dec.load_balance < 1.15
 
 
-def test_the_chosen_grid_carries_the_least_work_plus_halo():
-    # a long grid: strips of columns would carry 2 x 2 x 32 halo cells a block, strips of
-    # rows 2 x 2 x 4096
+def test_the_chosen_grid_is_strips_of_rows_where_the_rows_allow():
+    # strips of rows whenever each can hold the 2-row halo (the windows keep the serial
+    # row length), even where column cuts would carry less halo
     long = choose_process_grid(np.ones((32, 4096)), 4)
-    assert (long.px, long.py) == (4, 1)
-    # a square one: 2 x 2 blocks carry less halo than strips either way
+    assert (long.px, long.py) == (1, 4)
     square = choose_process_grid(np.ones((512, 512)), 4)
-    assert (square.px, square.py) == (2, 2)
+    assert (square.px, square.py) == (1, 4)
     assert square.load_balance == pytest.approx(1.0)
-    window = (256 + HALO_ROWS) * (256 + HALO_COLUMNS)
-    assert max(b.halo_cells for b in square.blocks) == window - 256 * 256
-    # a tie (2 ranks on a square grid) goes to strips of rows
-    two = choose_process_grid(np.ones((512, 512)), 2)
-    assert (two.px, two.py) == (1, 2)
+    assert max(b.halo_cells for b in square.blocks) == 2 * HALO_ROWS * 512
+    # too few rows for 4 strips: the least work + halo among the other grids
+    flat = choose_process_grid(np.ones((6, 4096)), 4)
+    assert (flat.px, flat.py) == (4, 1)
 
 
 def test_dry_land_weighs_less_so_the_wet_side_is_cut_into_smaller_blocks():
@@ -73,7 +73,7 @@ def test_dry_land_weighs_less_so_the_wet_side_is_cut_into_smaller_blocks():
     weight = work_weight(bed, np.zeros_like(bed), 0.0)  # wet (or wettable) west of x = 512
     dec = decompose(weight, 2, 1)
     # the work is 512 + 0.1 x 512 columns: half of it lies 281.6 columns from the west
-    assert abs(dec.blocks[0].cols[1] - 281.6) <= 0.5
+    assert abs(dec.blocks[0].cols[1] - 281.6) <= COLUMN_ALIGN / 2
     assert dec.load_balance < 1.05
 
 
@@ -82,8 +82,8 @@ def test_a_fixed_grid_must_multiply_to_the_ranks_and_fit():
     assert choose_process_grid(weight, 6, fixed=(3, 2)).summary()["ranks"] == [3, 2]
     with pytest.raises(CaseError, match=r"parallel.ranks: \[3, 2\] is 6 blocks.*4 processes"):
         choose_process_grid(weight, 4, fixed=(3, 2))
-    with pytest.raises(CaseError, match="parallel.ranks: 200 blocks along x need at least 400"):
-        choose_process_grid(weight, 200, fixed=(200, 1))
-    with pytest.raises(CaseError, match="cannot be cut into 97 blocks") as err:
-        choose_process_grid(np.ones((10, 32)), 97)
+    with pytest.raises(CaseError, match="parallel.ranks: 32 blocks along x need at least 1024"):
+        choose_process_grid(weight, 32, fixed=(32, 1))
+    with pytest.raises(CaseError, match="cannot be cut into 64 blocks") as err:
+        choose_process_grid(np.ones((10, 32)), 64)
     assert err.value.key == "parallel.ranks"

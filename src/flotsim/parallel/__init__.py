@@ -4,6 +4,7 @@
 """
 
 from flotsim.parallel.decomposition import (
+    COLUMN_ALIGN,
     HALO_COLUMNS,
     HALO_ROWS,
     Block,
@@ -14,5 +15,5 @@ from flotsim.parallel.decomposition import (
     work_weight,
 )
 
-__all__ = ["HALO_COLUMNS", "HALO_ROWS", "Block", "Decomposition",
+__all__ = ["COLUMN_ALIGN", "HALO_COLUMNS", "HALO_ROWS", "Block", "Decomposition",
            "choose_process_grid", "decompose", "split_axis", "work_weight"]

@@ -6,9 +6,10 @@ the cells of its block and steps them in its *window*: the block widened by the 
 inner sides (:data:`HALO_COLUMNS` columns, :data:`HALO_ROWS` rows), refreshed from the
 neighbours after every step.
 
-Cuts are free along both axes, and both halos are the stencil's reach in a step: a window
-computes each of its cells as the whole grid does once every process runs the same compiled
-code, which :mod:`flotsim._linking` ensures (``docs/design/mpi-overlap-study.md``).
+Column cuts fall on multiples of :data:`COLUMN_ALIGN` cells and the column halo is twice as
+wide: a window must start on such a column for its compiled row loops to give the serial
+run's bits, and a 16-column halo was not enough (``docs/design/mpi-overlap-study.md``).  Row
+cuts are free.
 
 The cuts balance the work, not the cells: a cell weighs ``1`` when it is wet or may be
 wetted, and :data:`DRY_WEIGHT` when it stays dry (dry rows and columns are skipped by the
@@ -25,11 +26,14 @@ from numpy.typing import NDArray
 
 from flotsim.errors import CaseError
 
-__all__ = ["DRY_WEIGHT", "HALO_COLUMNS", "HALO_ROWS", "Block",
+__all__ = ["COLUMN_ALIGN", "DRY_WEIGHT", "HALO_COLUMNS", "HALO_ROWS", "Block",
            "Decomposition", "Halo", "choose_process_grid", "decompose", "split_axis", "work_weight"]
 
-#: width of the halo across a column cut (cells): the stencil's reach in a step
-HALO_COLUMNS = 2
+#: column cuts and window starts fall on multiples of this many cells
+COLUMN_ALIGN = 16
+#: width of the halo across a column cut (cells): two aligned groups (one was not bitwise
+#: in the MPI runs, see docs/design/mpi-overlap-study.md)
+HALO_COLUMNS = 2 * COLUMN_ALIGN
 #: width of the halo across a row cut (cells): the stencil's reach in a step
 HALO_ROWS = 2
 #: work of a cell that stays dry, against 1 for a wet one (the kernels skip dry rows/columns)
@@ -152,8 +156,8 @@ def split_axis(weight: NDArray[np.float64], parts: int, align: int = 1,
 
 @dataclass(frozen=True)
 class Halo:
-    """Widths of the halo (cells): ``columns`` across a column cut, ``rows`` across a row
-    cut.  Wider than the flow's stencil needs
+    """Widths of the halo (cells): ``columns`` across a column cut (a multiple of
+    :data:`COLUMN_ALIGN`), ``rows`` across a row cut.  Wider than the flow's stencil needs
     when bodies must find the whole water under their footprints in a window
     (:func:`flotsim.parallel.build.body_halo`)."""
 
@@ -188,11 +192,11 @@ def decompose(weight: NDArray[np.float64], px: int, py: int,
     ny, nx = weight.shape
     halo = halo or Halo()
     try:
-        col_cuts = split_axis(weight.sum(axis=0), px, 1, halo.columns)
+        col_cuts = split_axis(weight.sum(axis=0), px, COLUMN_ALIGN, halo.columns)
     except ValueError:
         raise CaseError(f"parallel.ranks: {px} blocks along x need at least "
-                        f"{px * halo.columns} columns; the grid has {nx}",
-                        key="parallel.ranks") from None
+                        f"{px * halo.columns} columns (cuts fall on multiples of "
+                        f"{COLUMN_ALIGN}); the grid has {nx}", key="parallel.ranks") from None
     try:
         row_cuts = split_axis(weight.sum(axis=1), py, 1, halo.rows)
     except ValueError:
@@ -209,10 +213,11 @@ def choose_process_grid(weight: NDArray[np.float64], ranks: int,
                         halo: Halo | None = None) -> Decomposition:
     """The decomposition of ``weight`` (shape (ny, nx)) over ``ranks`` processes.
 
-    ``fixed``: the case's ``[parallel] ranks = [px, py]``.  Otherwise every ``px x py =
-    ranks`` that fits the grid is tried and the one whose largest ``work + halo`` (the halo
-    cells count as work: each is copied in and out every step) is smallest is kept; ties go
-    to fewer blocks along x (strips of rows, whose halo rows are contiguous in memory).
+    ``fixed``: the case's ``[parallel] ranks = [px, py]``.  Otherwise strips of rows
+    (``1 x ranks``) when the grid has the rows for them: a window with the serial row length
+    has kept every MPI run tried bitwise.  Else every ``px x py = ranks`` that fits the grid
+    is tried and the one whose largest ``work + halo`` (the halo cells count as work: each is
+    copied in and out every step) is smallest is kept; ties go to fewer blocks along x.
 
     Raises
     ------
@@ -230,8 +235,15 @@ def choose_process_grid(weight: NDArray[np.float64], ranks: int,
             raise CaseError(f"parallel.ranks: [{px}, {py}] is {px * py} blocks, but the run "
                             f"has {ranks} processes", key="parallel.ranks")
         return decompose(weight, px, py, halo)
+    try:
+        # strips of rows first: every window then has the serial row length, which every
+        # MPI run tried has kept bitwise; column cuts are bitwise in most runs but not all
+        # (docs/design/mpi-overlap-study.md)
+        return decompose(weight, 1, ranks, halo)
+    except CaseError:
+        pass
     best: tuple[float, int, Decomposition] | None = None
-    for px in range(1, ranks + 1):
+    for px in range(2, ranks + 1):
         if ranks % px:
             continue
         try:

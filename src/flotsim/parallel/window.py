@@ -9,8 +9,7 @@ makes the window's own cells the serial run's, bit for bit
 - everything is cut from the serial run's arrays, never recomputed on the window: the bed
   over the serial datum, Manning's n (per cell if the case's n varies anywhere), the
   structure labels, the cells of each boundary segment, the cell size;
-- every process runs the same compiled code, the callees of a cached kernel bound as in the
-  process that compiled it (:mod:`flotsim._linking`);
+- the windows start on multiples of 16 columns (the compiled row loops' lanes);
 - before every kernel call the halo holds the neighbours' values (:meth:`WindowFlow.exchange`:
   columns first, then rows over the whole window width, which fills the corners); the
   inner sides are walls, whose effect reaches 2 cells a step and is overwritten by the next
