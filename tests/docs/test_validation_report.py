@@ -9,24 +9,10 @@ from pathlib import Path
 import pandas as pd
 
 from flotsim.validation.core import CASES
+from flotsim.validation.nthmp_dispersion import KNOWN_FAILURES, known_failure
 from flotsim.validation.suite import select_cases
 
 REPORT = Path(__file__).resolve().parents[2] / "docs" / "validation" / "report"
-
-#: the metrics the committed report fails, each with its reason (issue 33, open): a new
-#: failure fails this test, and so does one of these that now passes (drop it from here)
-KNOWN_FAILURES = {
-    ("monai_dispersion", "dispersion none: run-up"):
-        "the 2.8 cm grid's run-up (6.6 cm) falls short of the measured 8-10 cm in both runs",
-    ("monai_dispersion", "dispersion sgn: run-up"):
-        "the 2.8 cm grid's run-up (6.6 cm) falls short of the measured 8-10 cm in both runs",
-    ("monai_dispersion", "dispersion sgn: gauge 7 main crest height"):
-        "the dispersive run's crest at gauge 7 is 15 % high (threshold 10 %), not explained",
-}
-
-
-def _known(case: str, metric: str) -> bool:
-    return any(case == c and metric.startswith(m) for c, m in KNOWN_FAILURES)
 
 
 def test_the_committed_report_covers_every_validation_case_and_passed_but_the_known():
@@ -39,7 +25,7 @@ def test_the_committed_report_covers_every_validation_case_and_passed_but_the_kn
     assert len(table) > 0
     failed = table[~table["pass"].astype(bool)]
     unexpected = [(c, m) for c, m in zip(failed["case"], failed["metric"], strict=True)
-                  if not _known(c, m)]
+                  if not known_failure(c, m)]
     assert not unexpected, unexpected
     assert len(failed) == len(KNOWN_FAILURES), "a known failure now passes: update the list"
     # a case may name its metrics by variant (radial_wet, radial_dry)

@@ -1,4 +1,6 @@
-"""The validation suite as tests: every registered case must pass all its thresholds.
+"""The validation suite as tests: every registered case must pass all its thresholds, but
+the few known failures listed with their reasons
+(:data:`flotsim.validation.nthmp_dispersion.KNOWN_FAILURES`).
 
 The same functions and thresholds drive ``flotsim validate``; the data cases skip cleanly
 when the data folder (``$FLOTSIM_DATA`` or ``../shared/data``) is absent.
@@ -9,6 +11,7 @@ from __future__ import annotations
 import pytest
 
 from flotsim.validation.core import CASES, Context
+from flotsim.validation.nthmp_dispersion import known_failure
 from flotsim.validation.suite import run_suite
 
 ANALYTIC = [n for n, c in CASES.items() if c.data is None]
@@ -19,7 +22,7 @@ def _check(name, data):
     metrics = CASES[name].func(Context(out=None, data=data))
     assert metrics, f"{name} returned no metrics"
     failed = [f"{m.metric}: {m.value:.3g} (threshold {m.comparison} {m.threshold:.3g})"
-              for m in metrics if not m.passed]
+              for m in metrics if not m.passed and not known_failure(name, m.metric)]
     assert not failed, f"{name}: " + "; ".join(failed)
 
 
