@@ -3,15 +3,29 @@
 Imported first by :mod:`flotsim` (before any module that defines a compiled function), so the
 settings below hold for every kernel.
 
-**Compile options.**  ``FAST`` is the fast-math set of the hot kernels: reassociation,
-contraction, reciprocals and fast functions, but not no-NaN / no-Inf, so the blow-up checks
-(``x == x``, ``isfinite``) keep working.  ``HOT`` adds NumPy's error model: a division by zero
-gives inf instead of raising, and without it no loop with a division can be vectorised
-(Python's error model inserts a zero check into every division).  ``INLINE`` is for small
-helpers that Numba itself inlines into their caller; ``POINT`` for pointwise physics compiled
-on its own and inlined by LLVM, which is cheaper to compile than Numba's inlining while
-constant arguments (a limiter code, a solver code) still fold.  ``MAX`` adds no-NaN / no-Inf
-for maxima of speeds, where a NaN is caught by the finiteness count instead.
+**Compile options.**  ``FAST`` is the fast-math set: reassociation, contraction, reciprocals
+and fast functions, but not no-NaN / no-Inf, so the blow-up checks (``x == x``,
+``isfinite``) keep working.  ``EXACT`` keeps IEEE arithmetic (only the sign of zero is free).
+``HOT`` is ``FAST`` with NumPy's error model: a division by zero gives inf instead of
+raising, and without it no loop with a division can be vectorised (Python's error model
+inserts a zero check into every division).  ``ROW`` is ``EXACT`` with NumPy's error model,
+for the shallow-water row kernels (predictor, faces, cell update, the step's drivers, the
+time step):
+under fast-math a cell computed in a vectorised loop's body can differ in its last bit from
+the same cell computed in the loop's scalar remainder, or in a copy of the function inlined
+elsewhere, so a cell's result would depend on where its row's loop starts and ends and on
+how the kernel was linked (compiled in the process or loaded from the cache).  With ``ROW``
+it does not: a window of the grid (a rank's block under MPI) steps its cells to the serial
+run's bits with a halo as wide as the stencil, and a run is the same whether its kernels
+were compiled or loaded (``docs/design/mpi-overlap-study.md``, "Stop 40").  Without
+reassociation a floating-point sum cannot run through a vectorised loop: the row kernels
+sum after their loops, in eight partial sums (:func:`flotsim.swe.kernels.update._row_sum`).
+``INLINE`` is for small
+helpers that Numba itself inlines into their caller (they take the caller's flags);
+``POINT`` for pointwise physics compiled on its own and inlined by LLVM, which is cheaper to
+compile than Numba's inlining while constant arguments (a limiter code, a solver code) still
+fold.  ``MAX`` adds no-NaN / no-Inf to ``EXACT`` for maxima of speeds, where a NaN is caught
+by the finiteness count instead.
 
 **Vectorisation.**  The shallow-water row passes are loops along a row over separate 1-D row
 buffers, indexed from 0 (no negative-index wraparound code).  LLVM vectorises them only after
@@ -55,14 +69,16 @@ import numba
 from llvmlite import binding as llvm
 from numba import njit
 
-__all__ = ["FAST", "HOT", "INLINE", "MAX", "POINT", "cache_dir", "kernel_digest",
-           "serial_twin"]
+__all__ = ["EXACT", "FAST", "HOT", "INLINE", "MAX", "POINT", "ROW", "cache_dir",
+           "kernel_digest", "serial_twin"]
 
 FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
+EXACT = {"nsz"}
 HOT = {"cache": True, "fastmath": FAST, "error_model": "numpy"}
+ROW = {"cache": True, "fastmath": EXACT, "error_model": "numpy"}
 INLINE = {"cache": True, "inline": "always", "error_model": "numpy"}
-POINT = {"cache": True, "fastmath": FAST, "error_model": "numpy"}
-MAX = {"cache": True, "fastmath": FAST | {"nnan", "ninf"}, "error_model": "numpy"}
+POINT = {"cache": True, "fastmath": EXACT, "error_model": "numpy"}
+MAX = {"cache": True, "fastmath": EXACT | {"nnan", "ninf"}, "error_model": "numpy"}
 
 _PACKAGE = Path(__file__).resolve().parent
 _STALE_SECONDS = 14 * 24 * 3600

@@ -7,7 +7,6 @@ import pytest
 
 from flotsim.errors import CaseError
 from flotsim.parallel import (
-    COLUMN_ALIGN,
     HALO_COLUMNS,
     HALO_ROWS,
     choose_process_grid,
@@ -45,7 +44,6 @@ def test_blocks_tile_the_grid_and_their_windows_hold_the_halo():
         assert b.rank == b.iy * 3 + b.ix
         assert owner[b.rows[0]:b.rows[1], b.cols[0]:b.cols[1]].max() == -1  # no overlap
         owner[b.rows[0]:b.rows[1], b.cols[0]:b.cols[1]] = b.rank
-        assert b.cols[0] % COLUMN_ALIGN == 0 and b.window_cols[0] % COLUMN_ALIGN == 0
         for own, win, n, halo in ((b.cols, b.window_cols, 300, HALO_COLUMNS),
                                   (b.rows, b.window_rows, 90, HALO_ROWS)):
             assert win[0] == max(own[0] - halo, 0) and win[1] == min(own[1] + halo, n)
@@ -73,7 +71,7 @@ def test_dry_land_weighs_less_so_the_wet_side_is_cut_into_smaller_blocks():
     weight = work_weight(bed, np.zeros_like(bed), 0.0)  # wet (or wettable) west of x = 512
     dec = decompose(weight, 2, 1)
     # the work is 512 + 0.1 x 512 columns: half of it lies 281.6 columns from the west
-    assert abs(dec.blocks[0].cols[1] - 281.6) <= COLUMN_ALIGN / 2
+    assert abs(dec.blocks[0].cols[1] - 281.6) <= 1
     assert dec.load_balance < 1.05
 
 
@@ -82,8 +80,8 @@ def test_a_fixed_grid_must_multiply_to_the_ranks_and_fit():
     assert choose_process_grid(weight, 6, fixed=(3, 2)).summary()["ranks"] == [3, 2]
     with pytest.raises(CaseError, match=r"parallel.ranks: \[3, 2\] is 6 blocks.*4 processes"):
         choose_process_grid(weight, 4, fixed=(3, 2))
-    with pytest.raises(CaseError, match="parallel.ranks: 32 blocks along x need at least 1024"):
-        choose_process_grid(weight, 32, fixed=(32, 1))
+    with pytest.raises(CaseError, match="parallel.ranks: 200 blocks along x need at least 400"):
+        choose_process_grid(weight, 200, fixed=(200, 1))
     with pytest.raises(CaseError, match="cannot be cut into 64 blocks") as err:
         choose_process_grid(np.ones((10, 32)), 64)
     assert err.value.key == "parallel.ranks"

@@ -95,10 +95,10 @@ def _same_outputs(a: Path, b: Path) -> None:
 
 
 @pytest.mark.parametrize("ranks, grid", [(2, (1, 2)), (2, (2, 1)), (3, (1, 3)),
-                                          (4, (2, 2))])
+                                          (3, (3, 1)), (4, (2, 2))])
 def test_outputs_are_the_serial_runs(serial, tmp_path, ranks, grid):
     """Every output file of the run over ``ranks`` processes is the serial run's, bit for
-    bit (uneven blocks: 50 rows over 3 ranks, 120 columns cut at a multiple of 16)."""
+    bit (uneven blocks: 50 rows over 3 ranks, 120 columns over 2)."""
     out = tmp_path / "out"
     res = _run(["run", str(_case(tmp_path, grid)), "--out", str(out), "--no-plots"], ranks)
     assert res.returncode == 0, res.stderr
@@ -124,7 +124,11 @@ def test_a_bad_parallel_table_is_one_error_line_and_exit_2(tmp_path, grid, words
     """A process grid that does not multiply to the rank count, or that the grid cannot
     hold: exit 2 on every rank (mpiexec returns the largest), one ``error:`` line."""
     ranks = 2 if grid == (3, 1) else 8
-    res = _run(["run", str(_case(tmp_path, grid)), "--out", str(tmp_path / "o")], ranks)
+    case = _case(tmp_path, grid)
+    if grid == (8, 1):  # 10 m cells: 12 columns, fewer than 8 blocks of the 2-column halo
+        case.write_text(case.read_text(encoding="utf-8").replace("cell_size = 1.0",
+                                                                 "cell_size = 10.0"))
+    res = _run(["run", str(case), "--out", str(tmp_path / "o")], ranks)
     assert res.returncode == 2, res.stderr
     lines = [ln for ln in res.stderr.splitlines() if ln.startswith("error:")]
     assert len(lines) == 1 and "parallel.ranks" in lines[0] and words in lines[0], res.stderr

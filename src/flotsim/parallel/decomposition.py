@@ -6,10 +6,11 @@ the cells of its block and steps them in its *window*: the block widened by the 
 inner sides (:data:`HALO_COLUMNS` columns, :data:`HALO_ROWS` rows), refreshed from the
 neighbours after every step.
 
-Column cuts fall on multiples of :data:`COLUMN_ALIGN` cells and the column halo is twice as
-wide: a window must start on such a column for its compiled row loops to give the serial
-run's bits, and a 16-column halo was not enough (``docs/design/mpi-overlap-study.md``).  Row
-cuts are free.
+Cuts fall on any column and any row, and the halo is as wide as the stencil (2 cells): the
+row kernels keep IEEE arithmetic (:data:`flotsim._jit.ROW`), so a cell's result does not
+depend on where its window's row loops start and end (``docs/design/mpi-overlap-study.md``;
+until stop 40, under fast-math, column cuts had to fall on multiples of 16 with a 32-column
+halo).
 
 The cuts balance the work, not the cells: a cell weighs ``1`` when it is wet or may be
 wetted, and :data:`DRY_WEIGHT` when it stays dry (dry rows and columns are skipped by the
@@ -29,11 +30,10 @@ from flotsim.errors import CaseError
 __all__ = ["COLUMN_ALIGN", "DRY_WEIGHT", "HALO_COLUMNS", "HALO_ROWS", "Block",
            "Decomposition", "Halo", "choose_process_grid", "decompose", "split_axis", "work_weight"]
 
-#: column cuts and window starts fall on multiples of this many cells
-COLUMN_ALIGN = 16
-#: width of the halo across a column cut (cells): two aligned groups (one was not bitwise
-#: in the MPI runs, see docs/design/mpi-overlap-study.md)
-HALO_COLUMNS = 2 * COLUMN_ALIGN
+#: column cuts fall on multiples of this many cells (1: anywhere)
+COLUMN_ALIGN = 1
+#: width of the halo across a column cut (cells): the stencil's reach in a step
+HALO_COLUMNS = 2
 #: width of the halo across a row cut (cells): the stencil's reach in a step
 HALO_ROWS = 2
 #: work of a cell that stays dry, against 1 for a wet one (the kernels skip dry rows/columns)
@@ -156,8 +156,8 @@ def split_axis(weight: NDArray[np.float64], parts: int, align: int = 1,
 
 @dataclass(frozen=True)
 class Halo:
-    """Widths of the halo (cells): ``columns`` across a column cut (a multiple of
-    :data:`COLUMN_ALIGN`), ``rows`` across a row cut.  Wider than the flow's stencil needs
+    """Widths of the halo (cells): ``columns`` across a column cut, ``rows`` across a row
+    cut.  Wider than the flow's stencil needs
     when bodies must find the whole water under their footprints in a window
     (:func:`flotsim.parallel.build.body_halo`)."""
 
@@ -195,8 +195,8 @@ def decompose(weight: NDArray[np.float64], px: int, py: int,
         col_cuts = split_axis(weight.sum(axis=0), px, COLUMN_ALIGN, halo.columns)
     except ValueError:
         raise CaseError(f"parallel.ranks: {px} blocks along x need at least "
-                        f"{px * halo.columns} columns (cuts fall on multiples of "
-                        f"{COLUMN_ALIGN}); the grid has {nx}", key="parallel.ranks") from None
+                        f"{px * halo.columns} columns; the grid has {nx}",
+                        key="parallel.ranks") from None
     try:
         row_cuts = split_axis(weight.sum(axis=1), py, 1, halo.rows)
     except ValueError:

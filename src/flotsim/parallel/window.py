@@ -9,7 +9,8 @@ makes the window's own cells the serial run's, bit for bit
 - everything is cut from the serial run's arrays, never recomputed on the window: the bed
   over the serial datum, Manning's n (per cell if the case's n varies anywhere), the
   structure labels, the cells of each boundary segment, the cell size;
-- the windows start on multiples of 16 columns (the compiled row loops' lanes);
+- the row kernels keep IEEE arithmetic (:data:`flotsim._jit.ROW`), so a cell's bits do not
+  depend on where the window's row loops start and end;
 - before every kernel call the halo holds the neighbours' values (:meth:`WindowFlow.exchange`:
   columns first, then rows over the whole window width, which fills the corners); the
   inner sides are walls, whose effect reaches 2 cells a step and is overwritten by the next

@@ -19,7 +19,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from flotsim._jit import FAST, HOT, INLINE, serial_twin
+from flotsim._jit import EXACT, INLINE, ROW, serial_twin
 from flotsim.swe.kernels.bundles import FLUID
 
 __all__ = ["face_wave_speed", "wave_speed_ratio", "wave_speed_ratio_serial"]
@@ -56,7 +56,7 @@ def _cell(j, i, state, h_dry):
     return h, state.qx[j, i] / h, state.qy[j, i] / h
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _row_speed_ratio(j, state, num):
     """``max_i (|u| + sqrt(g h)) / dx`` (and the same in y in 2D) over the wet fluid cells of
     row ``j``, and ``max(-S_L, S_R) / dx`` (:func:`face_wave_speed`) over the faces east and
@@ -91,7 +91,7 @@ def _row_speed_ratio(j, state, num):
     return smax
 
 
-@njit(cache=True, parallel=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, parallel=True, fastmath=EXACT, error_model="numpy")
 def wave_speed_ratio(state, num):
     """``max(max_cells (|u| + sqrt(g h)) / dx, max_faces max(-S_L, S_R) / dx)`` (and the same in
     y) over wet fluid cells and the faces between fluid cells (1/s): the bound of a step whose

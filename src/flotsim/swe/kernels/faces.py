@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from flotsim._jit import HOT, INLINE
+from flotsim._jit import INLINE, ROW
 from flotsim.swe.kernels.bundles import (
     CTU,
     FLUID,
@@ -62,7 +62,7 @@ def _face_rows(n):
     return (np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n))
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _face(kinds, beds, PL, l, PR, r, slopes, num, d):
     """``F_f = F_riemann(U*_L + s_L, U*_R - s_R) - nu h_f (u_R - u_L) / d`` through one face
     between cells ``a`` (left) and ``b`` (right), for any kinds of the two cells, in the
@@ -264,7 +264,7 @@ def _no_flux(F, i):
     F[5][i] = 0.0
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _fix_x_face(j, i, P, state, num, F, wall_x):
     """:func:`_x_face` again for x face ``i`` of row ``j`` if it touches a non-fluid cell
     (into ``F``, and its wall force into ``wall_x``); returns its outflow (m^2/s)."""
@@ -283,7 +283,7 @@ def _fix_x_face(j, i, P, state, num, F, wall_x):
     return osign * e0
 
 
-@njit(**HOT)
+@njit(**ROW)
 def x_faces(j, i_lo, i_hi, P, state, num, special, F, work):
     """``F_{i-1/2} = F_f(U*_{i-1}, U*_i)``: fluxes of the x faces ``i_lo .. i_hi`` of row
     ``j`` into the face row ``F`` (face ``i`` west of cell ``i``); the x wall forces into
@@ -333,7 +333,7 @@ def x_faces(j, i_lo, i_hi, P, state, num, special, F, work):
     return outflow
 
 
-@njit(**HOT)
+@njit(**ROW)
 def y_faces(j, i_lo, i_hi, Ps, Pn, state, num, special, F, work, write_wall):
     """``G_{j-1/2} = G_f(U*_{j-1}, U*_j)``: fluxes of the y faces south of row ``j`` (between
     rows ``j-1`` and ``j``), columns ``i_lo .. i_hi``, into the face row ``F`` (fluxes of

@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from flotsim._jit import HOT, INLINE
+from flotsim._jit import INLINE, ROW
 from flotsim.swe.kernels.bundles import (
     CTU,
     FLUID,
@@ -78,7 +78,7 @@ def _pred_rows(n):
             np.zeros(n), np.zeros(n))
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _store_pred(src, dst, k, lo, hi):
     """Copy columns ``lo..hi`` of the predicted row ``src`` (tuple) into ``dst[k]``
     (array of shape (n, N_PRED, nx+2))."""
@@ -86,7 +86,7 @@ def _store_pred(src, dst, k, lo, hi):
         dst[k, v, lo:hi + 1] = src[v][lo:hi + 1]
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _load_pred(src, k, dst, lo, hi):
     """Copy columns ``lo..hi`` of ``src[k]`` into the predicted row ``dst`` (tuple)."""
     for v in range(N_PRED):
@@ -427,7 +427,7 @@ def _half_step_friction(j, i0, i1, state, num, friction, out):
 
 # Three predictor loops, each compiled on its own and only where a case uses it (each is
 # seconds of compiling; :func:`predictor_loop` says which one a step runs).
-@njit(**HOT)
+@njit(**ROW)
 def predict_row_minmod(j, i_lo, i_hi, state, num, friction, out):
     """:func:`predict_row` of the default, the minmod limiter in the unsplit (or 1D) step,
     with the limiter and sweep codes as constants of its loop (:data:`PRED_MINMOD`)."""
@@ -437,7 +437,7 @@ def predict_row_minmod(j, i_lo, i_hi, state, num, friction, out):
         _half_step_friction(j, i0, i1, state, num, friction, out)
 
 
-@njit(**HOT)
+@njit(**ROW)
 def predict_row_general(j, i_lo, i_hi, state, num, friction, out):
     """:func:`predict_row` of every other limiter of the unsplit step (``num.limiter`` and
     ``num.sweep`` read at run time; :data:`PRED_GENERAL`)."""
@@ -447,7 +447,7 @@ def predict_row_general(j, i_lo, i_hi, state, num, friction, out):
         _half_step_friction(j, i0, i1, state, num, friction, out)
 
 
-@njit(**HOT)
+@njit(**ROW)
 def predict_row_ctu(j, i_lo, i_hi, state, num, friction, out):
     """:func:`predict_row` of the corner-transport-upwind step: the x- and y-face states with
     their transverse terms (:data:`PRED_CTU`)."""
@@ -457,7 +457,7 @@ def predict_row_ctu(j, i_lo, i_hi, state, num, friction, out):
         _half_step_friction(j, i0, i1, state, num, friction, out)
 
 
-@njit(**HOT)
+@njit(**ROW)
 def predict_row_sweep_x(j, i_lo, i_hi, state, num, friction, out):
     """:func:`predict_row` of the x sweep of the split step: x slopes and fluxes only
     (:data:`PRED_SWEEP_X`)."""
@@ -467,7 +467,7 @@ def predict_row_sweep_x(j, i_lo, i_hi, state, num, friction, out):
         _half_step_friction(j, i0, i1, state, num, friction, out)
 
 
-@njit(**HOT)
+@njit(**ROW)
 def predict_row_sweep_y(j, i_lo, i_hi, state, num, friction, out):
     """:func:`predict_row` of the y sweep of the split step: y slopes and fluxes only
     (:data:`PRED_SWEEP_Y`)."""

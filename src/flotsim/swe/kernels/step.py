@@ -33,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 from numba import get_num_threads, njit, prange
 
-from flotsim._jit import FAST, HOT, INLINE, serial_twin
+from flotsim._jit import EXACT, INLINE, ROW, serial_twin
 from flotsim.swe.kernels.bundles import (
     B_BAD,
     B_CLIPPED,
@@ -281,62 +281,62 @@ def step_variant(num) -> int:
 
 # The serial functions the parallel loops call, one per variant (the ``prange`` bodies hand
 # the bundles intact to them, see :mod:`flotsim._jit`).
-@njit(**HOT)
+@njit(**ROW)
 def _edge_minmod(k, rows_per_block, state, num, friction, work):
     _predict_edge(k, rows_per_block, state, num, friction, work, PRED_MINMOD)
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _edge_general(k, rows_per_block, state, num, friction, work):
     _predict_edge(k, rows_per_block, state, num, friction, work, PRED_GENERAL)
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _edge_ctu(k, rows_per_block, state, num, friction, work):
     _predict_edge(k, rows_per_block, state, num, friction, work, PRED_CTU)
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _edge_sweep_x(k, rows_per_block, state, num, friction, work):
     _predict_edge(k, rows_per_block, state, num, friction, work, PRED_SWEEP_X)
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _edge_sweep_y(k, rows_per_block, state, num, friction, work):
     _predict_edge(k, rows_per_block, state, num, friction, work, PRED_SWEEP_Y)
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _block_1d_minmod(b, rows_per_block, state, num, friction, work, maxima):
     _advance_block(b, rows_per_block, state, num, friction, work, maxima, False, PRED_MINMOD)
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _block_1d(b, rows_per_block, state, num, friction, work, maxima):
     _advance_block(b, rows_per_block, state, num, friction, work, maxima, False, PRED_GENERAL)
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _block_2d_minmod(b, rows_per_block, state, num, friction, work, maxima):
     _advance_block(b, rows_per_block, state, num, friction, work, maxima, True, PRED_MINMOD)
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _block_2d(b, rows_per_block, state, num, friction, work, maxima):
     _advance_block(b, rows_per_block, state, num, friction, work, maxima, True, PRED_GENERAL)
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _block_ctu(b, rows_per_block, state, num, friction, work, maxima):
     _advance_block(b, rows_per_block, state, num, friction, work, maxima, True, PRED_CTU)
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _block_sweep_x(b, rows_per_block, state, num, friction, work, maxima):
     _advance_block(b, rows_per_block, state, num, friction, work, maxima, True, PRED_SWEEP_X)
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _block_sweep_y(b, rows_per_block, state, num, friction, work, maxima):
     _advance_block(b, rows_per_block, state, num, friction, work, maxima, True, PRED_SWEEP_Y)
 
@@ -425,7 +425,7 @@ def _step(state, num, friction, work, maxima, variant, loop):
         _block(variant, b, rows_per_block, state, num, friction, work, maxima)
 
 
-_PARALLEL = {"cache": True, "parallel": True, "fastmath": FAST, "error_model": "numpy",
+_PARALLEL = {"cache": True, "parallel": True, "fastmath": EXACT, "error_model": "numpy",
              "nogil": True}  # a writer thread (fields.nc) runs while the step does
 
 

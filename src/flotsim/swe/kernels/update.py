@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
-from flotsim._jit import HOT, INLINE, MAX
+from flotsim._jit import INLINE, MAX, ROW
 from flotsim.swe.kernels.bundles import FLUID
 from flotsim.swe.kernels.sources import bed_slope_source, friction_factor
 
@@ -29,7 +29,11 @@ def _update_cells(j, i0, i1, state, X, S, N, num, area, clip):
     ``j`` (fluid cells only), with non-negative depths; friction and the external source
     follow in :func:`_finish_cells`.  ``X`` are the x faces of the row, ``S`` and ``N`` the y
     faces south and north of it.  The volume each cell's clipping adds (m^3) into
-    ``clip[i]``.  Returns (volume added by clipping (m^3), number of non-finite cells)."""
+    ``clip[i]``.  Returns (volume added by clipping (m^3), number of non-finite cells).
+
+    No sum runs through the loop: under IEEE arithmetic (:data:`flotsim._jit.ROW`) a
+    floating-point sum in it would keep the loop from being vectorised; the clipped volume
+    is summed from ``clip`` after it (:func:`_row_sum`)."""
     dt = num.dt
     g = num.g
     h_dry = num.h_dry
@@ -62,7 +66,6 @@ def _update_cells(j, i0, i1, state, X, S, N, num, area, clip):
     cl = clip[i0:i1]
     rdx = 1.0 / num.dx
     rdy = 1.0 / num.dy
-    clipped = 0.0
     n_bad = 0
     for i in range(i1 - i0):
         fluid = kc[i] == FLUID
@@ -81,7 +84,6 @@ def _update_cells(j, i0, i1, state, X, S, N, num, area, clip):
         negative = h_new < 0.0
         added = -h_new * area if fluid & finite & negative else 0.0
         cl[i] = added
-        clipped += added
         wet = h_new > h_dry
         # non-finite cells keep what was computed, so the blow-up is reported where it is
         e_out = zc[i] if finite & negative else e_new
@@ -90,7 +92,7 @@ def _update_cells(j, i0, i1, state, X, S, N, num, area, clip):
         e[i] = e_out if fluid else e[i]
         qxr[i] = qx_out if fluid else qxr[i]
         qyr[i] = qy_out if fluid else qyr[i]
-    return clipped, n_bad
+    return _row_sum(clip, i0, i1), n_bad
 
 
 @njit(**INLINE)
@@ -100,7 +102,8 @@ def _finish_cells(j, i0, i1, state, num, friction, with_friction, per_cell, area
     of row ``j``, after :func:`_update_cells`; the wave-speed ratio ``(|u| + c) / dx`` (max
     with y in 2D, 1/s) of each cell into ``speed[i]`` (0 for dry and non-fluid cells).  Each
     cell's n is ``friction.manning[j, i]`` if ``per_cell`` (a literal), else the uniform
-    ``friction.n_uniform``.  Returns the water volume of the cells (m^3)."""
+    ``friction.n_uniform``.  Returns the water volume of the cells (m^3, :func:`_row_volume`:
+    no sum runs through the loop, as in :func:`_update_cells`)."""
     dt = num.dt
     g = num.g
     h_dry = num.h_dry
@@ -117,7 +120,6 @@ def _finish_cells(j, i0, i1, state, num, friction, with_friction, per_cell, area
     sp = speed[i0:i1]
     rdx = 1.0 / num.dx
     rdy = 1.0 / num.dy
-    volume = 0.0
     for i in range(i1 - i0):
         h = e[i] - zc[i]
         fluid = kc[i] == FLUID
@@ -141,8 +143,7 @@ def _finish_cells(j, i0, i1, state, num, friction, with_friction, per_cell, area
         if two_d:
             s = max(s, (abs(b) * rh + c) * rdy)
         sp[i] = s if wet else 0.0
-        volume += h * area if fluid & (h == h) & (abs(h) < 1e30) else 0.0
-    return volume
+    return _row_volume(e, zc, kc, area)
 
 
 #: cells per chunk of :func:`raise_maxima_row` (32-64 were the fastest of 8-1000, measured)
@@ -158,7 +159,7 @@ _MARGIN = 1.0 + 1e-12
 DEPTH_RESOLUTION = 1e-9
 
 
-@njit(**HOT)
+@njit(**ROW)
 def raise_maxima_row(e, zr, a, b, mh, ms2, mf, tm, htm, ar, t, h_dry, arrival_depth):
     """``M <- max(M, m(U))`` with ``m = h, |u|^2, h |u|^2`` (``u = q / h`` where ``h > h_dry``,
     else 0); where the depth rose more than :data:`DEPTH_RESOLUTION` above the depth ``htm``
@@ -190,7 +191,7 @@ def raise_maxima_row(e, zr, a, b, mh, ms2, mf, tm, htm, ar, t, h_dry, arrival_de
                          hi)
 
 
-@njit(**HOT)
+@njit(**ROW)
 def _raise_chunk(e, zr, a, b, mh, ms2, mf, tm, htm, ar, t, h_dry, arrival_depth, lo, hi):
     """The raising pass of :func:`raise_maxima_row` over cells ``lo .. hi - 1``: exact
     comparisons, and a write only where a maximum rose."""
@@ -236,14 +237,57 @@ def _row_max(a, i0, i1):
     return m
 
 
-@njit(**MAX)
+@njit(**ROW)
 def _row_sum(a, i0, i1):
-    """``sum(a[i0:i1])`` (0 for an empty range), in index order."""
+    """``sum(a[i0:i1])`` (0 for an empty range) as eight partial sums, ``s_k`` over the
+    cells ``i0 + k + 8m`` (the rest into ``s_0``), added pairwise at the end.  Independent
+    partial sums vectorise under IEEE arithmetic; a range gives the same bits in every
+    compile context, but ranges starting at other cells group the cells otherwise."""
     v = a[i0:i1]
-    total = 0.0
-    for i in range(v.shape[0]):
-        total += v[i]
-    return total
+    n = v.shape[0]
+    m = n - n % 8
+    s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = 0.0
+    for i in range(0, m, 8):
+        s0 += v[i]
+        s1 += v[i + 1]
+        s2 += v[i + 2]
+        s3 += v[i + 3]
+        s4 += v[i + 4]
+        s5 += v[i + 5]
+        s6 += v[i + 6]
+        s7 += v[i + 7]
+    for i in range(m, n):
+        s0 += v[i]
+    return ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))
+
+
+@njit(**ROW)
+def _cell_volume(e, z, kind, area):
+    """``(eta - z) A`` of a fluid cell with a finite depth (m^3), else 0."""
+    h = e - z
+    return h * area if (kind == FLUID) & (h == h) & (abs(h) < 1e30) else 0.0
+
+
+@njit(**ROW)
+def _row_volume(e, z, kind, area):
+    """``sum_i (eta_i - z_i) A`` over the fluid cells of a row with a finite depth (m^3):
+    1D views of equal length of level ``e``, bed ``z`` and cell kinds ``kind``; cell area
+    ``area`` (m^2).  Eight partial sums, as :func:`_row_sum`."""
+    n = e.shape[0]
+    m = n - n % 8
+    s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = 0.0
+    for i in range(0, m, 8):
+        s0 += _cell_volume(e[i], z[i], kind[i], area)
+        s1 += _cell_volume(e[i + 1], z[i + 1], kind[i + 1], area)
+        s2 += _cell_volume(e[i + 2], z[i + 2], kind[i + 2], area)
+        s3 += _cell_volume(e[i + 3], z[i + 3], kind[i + 3], area)
+        s4 += _cell_volume(e[i + 4], z[i + 4], kind[i + 4], area)
+        s5 += _cell_volume(e[i + 5], z[i + 5], kind[i + 5], area)
+        s6 += _cell_volume(e[i + 6], z[i + 6], kind[i + 6], area)
+        s7 += _cell_volume(e[i + 7], z[i + 7], kind[i + 7], area)
+    for i in range(m, n):
+        s0 += _cell_volume(e[i], z[i], kind[i], area)
+    return ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))
 
 
 @njit(cache=True)
@@ -262,7 +306,7 @@ def _first_bad(j, i0, i1, state):
     return -1
 
 
-@njit(**HOT)
+@njit(**ROW)
 def update_row(j, a, c, state, num, friction, X, S, N, speed, clip, maxima):
     """``U^{n+1} = U^n - dt (dF/dx + dG/dy - S)``: update cells ``a .. c`` of row ``j`` from
     the fluxes of its faces: ``X`` (x faces, face ``i`` west of cell ``i``), ``S`` and ``N``
