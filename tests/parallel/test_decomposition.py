@@ -82,6 +82,6 @@ def test_a_fixed_grid_must_multiply_to_the_ranks_and_fit():
         choose_process_grid(weight, 4, fixed=(3, 2))
     with pytest.raises(CaseError, match="parallel.ranks: 200 blocks along x need at least 400"):
         choose_process_grid(weight, 200, fixed=(200, 1))
-    with pytest.raises(CaseError, match="cannot be cut into 64 blocks") as err:
-        choose_process_grid(np.ones((10, 32)), 64)
+    with pytest.raises(CaseError, match="cannot be cut into 96 blocks") as err:
+        choose_process_grid(np.ones((10, 32)), 96)  # at most 5 x 16 blocks of 2 x 2 cells
     assert err.value.key == "parallel.ranks"
