@@ -38,6 +38,7 @@ level = -29.7
 [[initial]]
 x = [1.2, 3.0]
 level = -29.95
+u = 0.2
 [boundaries]
 east = "open"
 [[structures]]

@@ -52,11 +52,11 @@ def test_blocks_tile_the_grid_and_their_windows_hold_the_halo():
     assert 1.0 <= dec.load_balance < 1.15
 
 
-def test_the_chosen_grid_is_strips_of_rows_where_the_rows_allow():
-    # strips of rows whenever each can hold the 2-row halo (the windows keep the serial
-    # row length), even where column cuts would carry less halo
+def test_the_chosen_grid_is_strips_of_rows_unless_blocks_carry_much_less_halo():
+    # strips keep the serial row length; blocks are chosen where they cost 5 % less:
+    # 4 strips of 8 rows of 4,096 would step 4 halo rows each, 4 x 1 blocks 4 columns
     long = choose_process_grid(np.ones((32, 4096)), 4)
-    assert (long.px, long.py) == (1, 4)
+    assert (long.px, long.py) == (4, 1)
     square = choose_process_grid(np.ones((512, 512)), 4)
     assert (square.px, square.py) == (1, 4)
     assert square.load_balance == pytest.approx(1.0)
@@ -64,6 +64,18 @@ def test_the_chosen_grid_is_strips_of_rows_where_the_rows_allow():
     # too few rows for 4 strips: the least work + halo among the other grids
     flat = choose_process_grid(np.ones((6, 4096)), 4)
     assert (flat.px, flat.py) == (4, 1)
+
+
+def test_many_ranks_get_blocks_once_strips_would_carry_more_halo_than_rows():
+    # 64 strips of a 256 x 256 grid own 4 rows and step 4 halo rows: 2,048 cells a rank;
+    # 8 x 8 blocks of 32 x 32 step 36 x 36 = 1,296
+    dec = choose_process_grid(np.ones((256, 256)), 64)
+    assert (dec.px, dec.py) == (8, 8)
+    assert max(w + b.halo_cells for w, b in zip(dec.work, dec.blocks, strict=True)) == 1296
+    # a city at 10^4 x 10^4 cells on 1,024 ranks: blocks, about 2.6 % of halo work
+    city = choose_process_grid(np.ones((10_000, 10_000)), 1024)
+    assert city.px > 1 and city.py > 1
+    assert max(b.halo_cells / w for w, b in zip(city.work, city.blocks, strict=True)) < 0.04
 
 
 def test_dry_land_weighs_less_so_the_wet_side_is_cut_into_smaller_blocks():

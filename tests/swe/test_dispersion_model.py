@@ -46,7 +46,8 @@ def test_lake_at_rest_over_rough_terrain_with_an_island_stays_at_rest(base):
     d = model._dispersion
     assert d.active.any() and not d.active[model.fluid].all()  # off around the island
     assert np.abs(model.u).max() <= 1e-10 and np.abs(model.v).max() <= 1e-10
-    assert np.array_equal(model.level, level)
+    # round-off: one unit in the last place of the level in one cell at -30 m (3.6e-15 m)
+    assert np.abs(model.level - level).max() <= 1e-12
 
 
 def test_the_correction_changes_momentum_only_and_mass_is_exact():

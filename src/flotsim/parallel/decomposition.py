@@ -27,8 +27,9 @@ from numpy.typing import NDArray
 
 from flotsim.errors import CaseError
 
-__all__ = ["COLUMN_ALIGN", "DRY_WEIGHT", "HALO_COLUMNS", "HALO_ROWS", "Block",
-           "Decomposition", "Halo", "choose_process_grid", "decompose", "split_axis", "work_weight"]
+__all__ = ["COLUMN_ALIGN", "DRY_WEIGHT", "HALO_COLUMNS", "HALO_ROWS", "STRIP_PREFERENCE",
+           "Block", "Decomposition", "Halo", "choose_process_grid", "decompose", "split_axis",
+           "work_weight"]
 
 #: column cuts fall on multiples of this many cells (1: anywhere)
 COLUMN_ALIGN = 1
@@ -38,6 +39,8 @@ HALO_COLUMNS = 2
 HALO_ROWS = 2
 #: work of a cell that stays dry, against 1 for a wet one (the kernels skip dry rows/columns)
 DRY_WEIGHT = 0.1
+#: strips of rows are chosen unless blocks cost less than this fraction of them
+STRIP_PREFERENCE = 0.95
 
 
 @dataclass(frozen=True)
@@ -213,11 +216,12 @@ def choose_process_grid(weight: NDArray[np.float64], ranks: int,
                         halo: Halo | None = None) -> Decomposition:
     """The decomposition of ``weight`` (shape (ny, nx)) over ``ranks`` processes.
 
-    ``fixed``: the case's ``[parallel] ranks = [px, py]``.  Otherwise strips of rows
-    (``1 x ranks``) when the grid has the rows for them: a window with the serial row length
-    has kept every MPI run tried bitwise.  Else every ``px x py = ranks`` that fits the grid
-    is tried and the one whose largest ``work + halo`` (the halo cells count as work: each is
-    copied in and out every step) is smallest is kept; ties go to fewer blocks along x.
+    ``fixed``: the case's ``[parallel] ranks = [px, py]``.  Otherwise every ``px x py =
+    ranks`` that fits the grid is tried, and the one whose largest ``work + halo`` is
+    smallest is kept (the halo cells count as work: each is stepped again and copied in and
+    out every step); ties go to fewer blocks along x.  Strips of rows (``1 x ranks``) are
+    kept unless a grid of blocks costs less than :data:`STRIP_PREFERENCE` of them: their
+    windows keep the serial row length, the longest runs of the vectorised row loops.
 
     Raises
     ------
@@ -235,15 +239,8 @@ def choose_process_grid(weight: NDArray[np.float64], ranks: int,
             raise CaseError(f"parallel.ranks: [{px}, {py}] is {px * py} blocks, but the run "
                             f"has {ranks} processes", key="parallel.ranks")
         return decompose(weight, px, py, halo)
-    try:
-        # strips of rows first: every window then has the serial row length, which every
-        # MPI run tried has kept bitwise; column cuts are bitwise in most runs but not all
-        # (docs/design/mpi-overlap-study.md)
-        return decompose(weight, 1, ranks, halo)
-    except CaseError:
-        pass
     best: tuple[float, int, Decomposition] | None = None
-    for px in range(2, ranks + 1):
+    for px in range(1, ranks + 1):
         if ranks % px:
             continue
         try:
@@ -251,6 +248,8 @@ def choose_process_grid(weight: NDArray[np.float64], ranks: int,
         except CaseError:
             continue
         cost = max(w + b.halo_cells for w, b in zip(dec.work, dec.blocks, strict=True))
+        if px == 1:
+            cost *= STRIP_PREFERENCE
         if best is None or cost < best[0]:
             best = (cost, px, dec)
     if best is None:
