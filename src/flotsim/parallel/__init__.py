@@ -4,7 +4,6 @@
 """
 
 from flotsim.parallel.decomposition import (
-    COLUMN_ALIGN,
     HALO_COLUMNS,
     HALO_ROWS,
     Block,
@@ -15,5 +14,5 @@ from flotsim.parallel.decomposition import (
     work_weight,
 )
 
-__all__ = ["COLUMN_ALIGN", "HALO_COLUMNS", "HALO_ROWS", "Block", "Decomposition",
+__all__ = ["HALO_COLUMNS", "HALO_ROWS", "Block", "Decomposition",
            "choose_process_grid", "decompose", "split_axis", "work_weight"]

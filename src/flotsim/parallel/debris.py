@@ -33,7 +33,7 @@ from flotsim.coupling.forces import FluidForces, force_law, force_outputs
 from flotsim.coupling.model import CoupledModel
 from flotsim.dem.obstacles import Walls
 from flotsim.dem.shapes import footprint_size
-from flotsim.parallel.decomposition import COLUMN_ALIGN, HALO_COLUMNS, HALO_ROWS, Halo
+from flotsim.parallel.decomposition import HALO_COLUMNS, HALO_ROWS, Halo
 
 __all__ = ["WindowCoupled", "body_halo"]
 
@@ -59,8 +59,7 @@ def body_halo(shape: np.ndarray, dims: np.ndarray, dx: float, dy: float) -> Halo
     r = float(_radii(shape, dims).max())
     rows = 2 * (math.ceil(r / dy) + FOOTPRINT_MARGIN) + SOURCE_REACH + 2
     cols = 2 * (math.ceil(r / dx) + FOOTPRINT_MARGIN) + SOURCE_REACH + 2
-    cols = -(-max(cols, HALO_COLUMNS) // COLUMN_ALIGN) * COLUMN_ALIGN
-    return Halo(columns=cols, rows=max(rows, HALO_ROWS))
+    return Halo(columns=max(cols, HALO_COLUMNS), rows=max(rows, HALO_ROWS))
 
 
 class WindowCoupled(CoupledModel):

@@ -27,12 +27,10 @@ from numpy.typing import NDArray
 
 from flotsim.errors import CaseError
 
-__all__ = ["COLUMN_ALIGN", "DRY_WEIGHT", "HALO_COLUMNS", "HALO_ROWS", "STRIP_PREFERENCE",
+__all__ = ["DRY_WEIGHT", "HALO_COLUMNS", "HALO_ROWS", "STRIP_PREFERENCE",
            "Block", "Decomposition", "Halo", "choose_process_grid", "decompose", "split_axis",
            "work_weight"]
 
-#: column cuts fall on multiples of this many cells (1: anywhere)
-COLUMN_ALIGN = 1
 #: width of the halo across a column cut (cells): the stencil's reach in a step
 HALO_COLUMNS = 2
 #: width of the halo across a row cut (cells): the stencil's reach in a step
@@ -195,7 +193,7 @@ def decompose(weight: NDArray[np.float64], px: int, py: int,
     ny, nx = weight.shape
     halo = halo or Halo()
     try:
-        col_cuts = split_axis(weight.sum(axis=0), px, COLUMN_ALIGN, halo.columns)
+        col_cuts = split_axis(weight.sum(axis=0), px, 1, halo.columns)
     except ValueError:
         raise CaseError(f"parallel.ranks: {px} blocks along x need at least "
                         f"{px * halo.columns} columns; the grid has {nx}",
